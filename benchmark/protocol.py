@@ -1,0 +1,87 @@
+"""The harness protocol: what an algorithm plugin receives and what it must provide.
+
+An algorithm is a class with a pydantic `Params` model, a set of `capabilities` and two methods:
+
+- `learn()`: train in envs made by `context.make_env()` until the harness stops it. Every env step counts against
+  the budget; the step after the last one raises `BudgetExhausted`, which the harness catches, so a learner can
+  simply be asked for more steps than the budget (SB3's rollouts overshoot) and is cut off exactly.
+- `predict(observations)`: deterministic actions for a batch of observations. The harness calls it, with the true
+  reward on separately seeded envs, every `evaluation.every` env steps, from inside the env step that reaches the
+  checkpoint (as SB3's EvalCallback does), so evaluations fall at exact step counts for every learner.
+
+By default the envs hide the reward (it is NaN, so a learner that uses it by mistake fails loudly) and the info dict,
+and the demonstrations hold observations only, subsampled as the task says. An algorithm that needs more declares it
+in `capabilities`; results and reports mark it as a privileged reference.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+from enum import Enum
+from typing import ClassVar
+
+import gymnasium as gym
+import numpy as np
+from pydantic import BaseModel, ConfigDict
+
+from benchmark.datasets import Demonstrations
+from benchmark.domains import Domain
+
+
+class Capability(str, Enum):
+    """What an algorithm may use beyond observation-only demonstrations and a reward-free env."""
+
+    ENV_REWARD = "env_reward"  # the environment's true reward during training
+    EXPERT_ACTIONS = "expert_actions"  # the expert's actions in the demonstrations
+    FULL_TRAJECTORIES = "full_trajectories"  # every expert state, whatever the task's subsample
+    EXPERT_POLICY = "expert_policy"  # the expert policy itself
+
+
+class BudgetExhausted(Exception):
+    """Raised by a training env on the step after the budget is spent; the harness catches it."""
+
+
+class Params(BaseModel):
+    """Base of algorithm parameters: unknown keys are refused, types are checked."""
+
+    model_config = ConfigDict(extra="forbid", strict=True, frozen=True)
+
+
+@dataclass(frozen=True)
+class TrainingContext:
+    """Everything an algorithm gets for one job."""
+
+    domain: Domain
+    make_env: Callable[[], gym.Env]  # a new training env, counted against the budget
+    observation_space: gym.Space
+    action_space: gym.Space
+    demonstrations: Demonstrations
+    seed: int
+    budget: int  # env steps, all training envs together
+    params: Params
+    expert_policy: Callable[[np.ndarray], np.ndarray] | None = None  # only with Capability.EXPERT_POLICY
+
+
+class Algorithm(ABC):
+    """Base class of algorithm plugins; subclasses register with `benchmark.registry.register`."""
+
+    Params: ClassVar[type[Params]] = Params
+    capabilities: ClassVar[frozenset[Capability]] = frozenset()
+
+    def __init__(self, context: TrainingContext) -> None:
+        self.context = context
+        self.params = context.params
+
+    @classmethod
+    def privileged(cls) -> bool:
+        return bool(cls.capabilities)
+
+    @abstractmethod
+    def learn(self) -> None:
+        """Train until the budget is spent (the harness then raises BudgetExhausted) or the algorithm is done."""
+
+    @abstractmethod
+    def predict(self, observations: np.ndarray) -> np.ndarray:
+        """Deterministic actions, num_envs x [act_dim], for observations, num_envs x obs_dim."""

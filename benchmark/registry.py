@@ -1,0 +1,106 @@
+"""The algorithm registry: built-ins register with a decorator, other packages through entry points.
+
+A third-party package declares, in its pyproject.toml,
+
+    [project.entry-points."bench.algorithms"]
+    mine = "my_pkg.algo:MyAlgorithm"
+
+Everything is loaded lazily by name, so a suite that does not use an algorithm never imports its dependencies.
+A name given twice (two built-ins, a built-in and a plugin, or two plugins) is an error, never a silent override.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass
+from importlib.metadata import EntryPoint, entry_points
+from typing import Callable, TypeVar
+
+from benchmark.protocol import Algorithm
+
+ENTRY_POINT_GROUP = "bench.algorithms"
+A = TypeVar("A", bound=type[Algorithm])
+
+_registered: dict[str, type[Algorithm]] = {}
+
+
+class RegistryError(LookupError):
+    """An unknown or duplicated algorithm name, or a plugin that is not an Algorithm."""
+
+
+def register(name: str) -> Callable[[A], A]:
+    """Class decorator: register a built-in algorithm under `name`."""
+
+    def decorate(cls: A) -> A:
+        if name in _registered and _registered[name] is not cls:
+            raise RegistryError(f"algorithm {name!r} registered twice: {_origin(_registered[name])} and {_origin(cls)}")
+        cls.name = name  # type: ignore[attr-defined]
+        _registered[name] = cls
+        return cls
+
+    return decorate
+
+
+def _origin(cls: type) -> str:
+    return f"{cls.__module__}:{cls.__qualname__}"
+
+
+def _builtin_modules() -> dict[str, str]:
+    from algorithms import BUILTIN
+
+    return BUILTIN
+
+
+def _plugins() -> dict[str, EntryPoint]:
+    found: dict[str, EntryPoint] = {}
+    for point in entry_points(group=ENTRY_POINT_GROUP):
+        if point.name in found and found[point.name].value != point.value:
+            raise RegistryError(f"algorithm {point.name!r} is declared by two plugins: {found[point.name].value} and {point.value}")
+        found[point.name] = point
+    return found
+
+
+def names() -> list[str]:
+    return sorted({*_builtin_modules(), *_plugins(), *_registered})
+
+
+def get(name: str) -> type[Algorithm]:
+    """The algorithm class registered as `name`, importing its module on first use."""
+    builtin, plugins = _builtin_modules(), _plugins()
+    if name in builtin and name in plugins:
+        raise RegistryError(f"algorithm {name!r} is both built in ({builtin[name]}) and a plugin ({plugins[name].value})")
+    if name not in _registered:
+        if name in builtin:
+            importlib.import_module(builtin[name])
+        elif name in plugins:
+            cls = plugins[name].load()
+            if not (isinstance(cls, type) and issubclass(cls, Algorithm)):
+                raise RegistryError(f"plugin {name!r} ({plugins[name].value}) is not a benchmark.protocol.Algorithm")
+            register(name)(cls)
+        else:
+            raise RegistryError(f"unknown algorithm {name!r}; known: {', '.join(names())}")
+    if name not in _registered:
+        raise RegistryError(f"module {builtin[name]} does not register algorithm {name!r}")
+    return _registered[name]
+
+
+@dataclass(frozen=True)
+class AlgorithmInfo:
+    name: str
+    origin: str  # "built-in" or the plugin's distribution
+    target: str  # module:Class
+    capabilities: tuple[str, ...]
+    summary: str
+
+
+def describe() -> list[AlgorithmInfo]:
+    """Every registered algorithm with where it comes from (imports them all)."""
+    plugins = _plugins()
+    infos = []
+    for name in names():
+        cls = get(name)
+        dist = plugins[name].dist if name in plugins else None
+        origin = f"plugin ({dist.name if dist else 'entry point'})" if name in plugins else "built-in"
+        summary = (cls.__doc__ or "").strip().splitlines()[0] if cls.__doc__ else ""
+        infos.append(AlgorithmInfo(name, origin, _origin(cls), tuple(c.value for c in cls.capabilities), summary))
+    return infos

@@ -1,0 +1,96 @@
+"""The scheduler: run the jobs of a suite that are not done yet, store each outcome as it arrives, show progress."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from benchmark import registry
+from benchmark.executors import run_process, run_serial
+from benchmark.spec import Suite
+from benchmark.store import Store
+
+
+@dataclass(frozen=True)
+class RunSummary:
+    total: int
+    skipped: int  # already done before this run
+    done: int
+    failed: int
+
+
+def run_suite(
+    suite: Suite,
+    results: Path,
+    executor: str = "process",
+    workers: int = 2,
+    dataset_root: Path | None = None,
+    console: Console | None = None,
+) -> RunSummary:
+    """Run every job of `suite` not yet done in `results`; failed and missing jobs are (re)run."""
+    console = console or Console()
+    store = Store(results)
+    jobs = list(suite.jobs)
+    store.write_plan({job.id: job.label for job in jobs})
+    moved = store.set_aside_superseded({job.id for job in jobs})
+    if moved:
+        console.print(f"[yellow]{len(moved)} result files of jobs no longer in the suite moved to {results / '_superseded'}")
+    done_before = store.done_ids()
+    todo = [job for job in jobs if job.id not in done_before]
+    console.print(f"suite [bold]{suite.name}[/]: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, "
+                  f"{len(todo)} to run with the {executor} executor -> {results}")  # fmt: skip
+    privileged = {name: registry.get(name).privileged() for name in suite.spec.algorithms}
+    outcomes = run_serial(todo, dataset_root) if executor == "serial" else run_process(todo, workers, dataset_root)
+    done = failed = 0
+    columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
+    with Progress(*columns, console=console, transient=True) as progress:
+        bar = progress.add_task(suite.name, total=len(todo))
+        for outcome in outcomes:
+            store.write(outcome, privileged[outcome.job.spec["algorithm"]])
+            seconds = outcome.finished - outcome.started
+            if outcome.status == "done":
+                done += 1
+                final = [r["scaled_return"] for r in outcome.rows if r["step"] == outcome.job.spec["budget"]]
+                console.print(f"[green]done[/]   {outcome.job.label}: final scaled return {np.median(final):.3f} "
+                              f"(median), {seconds:.1f} s")  # fmt: skip
+            else:
+                failed += 1
+                console.print(f"[red]failed[/] {outcome.job.label}: {outcome.error}")
+            progress.advance(bar)
+    return RunSummary(len(jobs), len(jobs) - len(todo), done, failed)
+
+
+def final_scores(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per task and algorithm: median and quartiles of the scaled return at the last evaluation, over all
+    evaluation episodes of all seeds (the paper's statistic), the number of seeds, and the mean raw return."""
+    if rows.empty:
+        return pd.DataFrame()
+    keys = ["domain", "trajectories", "subsample", "algorithm"]
+    last = rows[rows["step"] == rows.groupby(keys)["step"].transform("max")]
+    grouped = last.groupby(keys)
+    return pd.DataFrame({
+        "median": grouped["scaled_return"].median(),
+        "q25": grouped["scaled_return"].quantile(0.25),
+        "q75": grouped["scaled_return"].quantile(0.75),
+        "seeds": grouped["seed"].nunique(),
+        "return": grouped["return"].mean(),
+        "step": grouped["step"].max(),
+        "privileged": grouped["privileged"].first(),
+    }).reset_index()  # fmt: skip
+
+
+def score_table(rows: pd.DataFrame, title: str) -> Table:
+    table = Table(title=title)
+    for column in ("domain", "demos", "algorithm", "step", "median [q25, q75]", "seeds", "return"):
+        table.add_column(column, justify="left" if column in ("domain", "demos", "algorithm") else "right")
+    for r in final_scores(rows).to_dict("records"):
+        name = f"{r['algorithm']} (privileged)" if r["privileged"] else r["algorithm"]
+        table.add_row(r["domain"], f"n{r['trajectories']} k{r['subsample']}", name, str(r["step"]),
+                      f"{r['median']:.3f} [{r['q25']:.3f}, {r['q75']:.3f}]", str(r["seeds"]), f"{r['return']:.1f}")  # fmt: skip
+    return table

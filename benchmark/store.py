@@ -1,0 +1,132 @@
+"""The result store: parquet files in one folder, written atomically, only by the driver.
+
+    results/<suite>/<job id>.parquet         rows of one finished job, one per evaluation episode
+    results/<suite>/_jobs/<job id>.parquet   the job's record: status, error, timings, spec, versions, commit
+    results/<suite>/_superseded/             rows of jobs no longer in the suite (a changed spec), kept, not read
+
+`pandas.read_parquet("results/<suite>")` reads every row of the suite in one call (pyarrow skips names that start
+with "_" or "."), and `pandas.read_parquet("results/<suite>/_jobs")` the job table. A job counts as done only once
+its record says so; rows are written before the record, each file to a temporary name and then renamed, so a crash
+at any point leaves either a complete file or none, and at worst a rerun repeats the job.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import pyarrow as pa
+import pyarrow.parquet as pq
+
+from benchmark.harness import JobOutcome
+from benchmark.provenance import git_state, package_versions
+
+ROW_COLUMNS = {
+    "suite": pa.string(),
+    "job_id": pa.string(),
+    "domain": pa.string(),
+    "trajectories": pa.int64(),
+    "subsample": pa.int64(),
+    "algorithm": pa.string(),
+    "params_hash": pa.string(),
+    "privileged": pa.bool_(),
+    "seed": pa.int64(),
+    "step": pa.int64(),
+    "env_steps": pa.int64(),
+    "episode": pa.int64(),
+    "return": pa.float64(),
+    "scaled_return": pa.float64(),
+    "wall_time": pa.float64(),
+}
+ROW_SCHEMA = pa.schema(list(ROW_COLUMNS.items()))
+
+
+def _write_atomically(table: pa.Table, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".parquet")
+    os.close(fd)
+    try:
+        pq.write_table(table, tmp)
+        os.chmod(tmp, 0o644)  # mkstemp makes it private; results are for everyone who can read the folder
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+class Store:
+    def __init__(self, root: Path) -> None:
+        self.root = Path(root)
+        self.jobs_dir = self.root / "_jobs"
+
+    def rows_path(self, job_id: str) -> Path:
+        return self.root / f"{job_id}.parquet"
+
+    def record_path(self, job_id: str) -> Path:
+        return self.jobs_dir / f"{job_id}.parquet"
+
+    def records(self) -> pd.DataFrame:
+        """The job table (empty when nothing has run)."""
+        files = sorted(self.jobs_dir.glob("*.parquet")) if self.jobs_dir.is_dir() else []
+        return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True) if files else pd.DataFrame()
+
+    def done_ids(self) -> set[str]:
+        records = self.records()
+        if records.empty:
+            return set()
+        done = records[records["status"] == "done"]["job_id"]
+        return {job_id for job_id in done if self.rows_path(job_id).is_file()}
+
+    def rows(self) -> pd.DataFrame:
+        return pd.read_parquet(self.root) if any(self.root.glob("*.parquet")) else pd.DataFrame(columns=list(ROW_COLUMNS))
+
+    def write(self, outcome: JobOutcome, privileged: bool) -> None:
+        """Store a finished job: its rows (if done), then its record."""
+        job, spec = outcome.job, outcome.job.spec
+        provenance = {"spec": json.dumps(spec, sort_keys=True), "versions": json.dumps(package_versions()), **git_state()}
+        if outcome.status == "done":
+            base = {
+                "suite": job.suite, "job_id": job.id, "domain": spec["domain"],
+                "trajectories": spec["demonstrations"]["trajectories"], "subsample": spec["demonstrations"]["subsample"],
+                "algorithm": spec["algorithm"], "params_hash": job.params_hash, "privileged": privileged,
+                "seed": spec["seed"],
+            }  # fmt: skip
+            table = pa.Table.from_pylist([{**base, **row} for row in outcome.rows], schema=ROW_SCHEMA)
+            metadata = {k: json.dumps(v) if not isinstance(v, str) else v for k, v in provenance.items()}
+            _write_atomically(table.replace_schema_metadata(metadata), self.rows_path(job.id))
+        else:
+            self.rows_path(job.id).unlink(missing_ok=True)
+        record = {
+            "job_id": job.id, "suite": job.suite, "label": job.label, "domain": spec["domain"],
+            "algorithm": spec["algorithm"], "seed": spec["seed"], "privileged": privileged, "status": outcome.status,
+            "error": outcome.error, "traceback": outcome.traceback, "started": outcome.started,
+            "finished": outcome.finished, "train_seconds": outcome.train_seconds, "eval_seconds": outcome.eval_seconds,
+            **provenance,
+        }  # fmt: skip
+        _write_atomically(pa.Table.from_pylist([record]), self.record_path(job.id))
+
+    def write_plan(self, labels: dict[str, str]) -> None:
+        """Record the suite's job ids and labels, so that `bench status` can tell missing jobs."""
+        self.root.mkdir(parents=True, exist_ok=True)
+        tmp = self.root / "_plan.json.tmp"
+        tmp.write_text(json.dumps(labels, indent=1))
+        os.replace(tmp, self.root / "_plan.json")
+
+    def planned(self) -> dict[str, str]:
+        path = self.root / "_plan.json"
+        return json.loads(path.read_text()) if path.is_file() else {}
+
+    def set_aside_superseded(self, current_ids: set[str]) -> list[str]:
+        """Move rows of jobs that the suite no longer has out of the read path; returns their ids."""
+        moved = []
+        for path in sorted(self.root.glob("*.parquet")):
+            if path.stem not in current_ids:
+                target = self.root / "_superseded" / path.name
+                target.parent.mkdir(exist_ok=True)
+                os.replace(path, target)
+                moved.append(path.stem)
+        return moved

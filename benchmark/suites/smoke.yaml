@@ -1,0 +1,13 @@
+# The smoke suite: every built-in algorithm on two paper domains with small budgets, in a few minutes on 2 cores.
+# Its numbers show the pipeline works, not how good an algorithm is.
+name: smoke
+seeds: 2
+evaluation: {every: 5000, episodes: 10}
+tasks:
+  - {domain: mountain-car, budget: 10000, demonstrations: {trajectories: 1, subsample: 10}}
+  - {domain: acrobot, budget: 10000, demonstrations: {trajectories: 1, subsample: 10}}
+algorithms:
+  random: {}
+  expert: {}
+  rl:
+    params: {learner: PPO, hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}}
