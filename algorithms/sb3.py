@@ -20,7 +20,7 @@ class LearnerParams(Params):
 
     learner: str = Field("PPO", pattern="^(" + "|".join(LEARNERS) + ")$")
     """stable-baselines3 algorithm class."""
-    hyperparameters: dict[str, Any] = {}
+    hyperparameters: dict[str, Any] = Field(default_factory=dict)
     """Keyword arguments of the SB3 constructor (e.g. n_steps, learning_rate, policy_kwargs)."""
     n_envs: int = Field(1, ge=1)
     """Parallel training envs (in-process DummyVecEnv: the harness counts their steps)."""

@@ -9,11 +9,12 @@ from pathlib import Path
 
 from rich.console import Console
 from rich.table import Table
+from rich.text import Text
 
 from benchmark import datasets, registry, spec
 from benchmark.domains import PAPER_DOMAINS, DomainError
 
-console = Console()
+console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
 USER_ERRORS = (spec.SuiteError, datasets.DatasetError, DomainError, registry.RegistryError)
 
 
@@ -28,29 +29,49 @@ def _parser() -> argparse.ArgumentParser:
     )
     sub = parser.add_subparsers(dest="command", required=True)
 
-    run = sub.add_parser("run", help="run every job of a suite that is not done yet", formatter_class=raw,
-                         epilog="examples:\n  bench run smoke\n  bench run my-suite.yaml --results out/ --workers 2\n"
-                         "  bench run smoke --executor serial    # in-process, for debugging")  # fmt: skip
+    run = sub.add_parser(
+        "run",
+        help="run every job of a suite that is not done yet",
+        formatter_class=raw,
+        epilog="examples:\n  bench run smoke\n  bench run my-suite.yaml --results out/ --workers 2\n"
+        "  bench run smoke --executor serial    # in-process, for debugging",
+    )
     run.add_argument("suite", help="a suite file, or the name of a built-in suite (bench list suites)")
     run.add_argument("--results", type=Path, help="results folder (default: results/<suite name>/)")
     run.add_argument("--executor", choices=("serial", "process"), default="process")
     run.add_argument("--workers", type=int, default=2, help="worker processes of the process executor (default 2)")
 
-    validate = sub.add_parser("validate", help="check a suite without running it", formatter_class=raw,
-                              epilog="example:\n  bench validate benchmark/suites/smoke.yaml")  # fmt: skip
+    validate = sub.add_parser(
+        "validate",
+        help="check a suite without running it",
+        formatter_class=raw,
+        epilog="example:\n  bench validate benchmark/suites/smoke.yaml",
+    )
     validate.add_argument("suite")
 
-    listing = sub.add_parser("list", help="show domains, algorithms and built-in suites", formatter_class=raw,
-                             epilog="examples:\n  bench list\n  bench list algorithms")  # fmt: skip
+    listing = sub.add_parser(
+        "list",
+        help="show domains, algorithms and built-in suites",
+        formatter_class=raw,
+        epilog="examples:\n  bench list\n  bench list algorithms",
+    )
     listing.add_argument("what", nargs="?", choices=("domains", "algorithms", "suites"))
 
-    status = sub.add_parser("status", help="done / failed / missing jobs of a results folder", formatter_class=raw,
-                            epilog="example:\n  bench status results/smoke")  # fmt: skip
+    status = sub.add_parser(
+        "status",
+        help="done / failed / missing jobs of a results folder",
+        formatter_class=raw,
+        epilog="example:\n  bench status results/smoke",
+    )
     status.add_argument("results", type=Path)
 
-    data = sub.add_parser("datasets", help="build, list and verify expert datasets", formatter_class=raw,
-                          epilog="examples:\n  bench datasets list\n  bench datasets verify\n"
-                          "  bench datasets build acrobot\n  bench datasets build CartPole-v1 --horizon 200")  # fmt: skip
+    data = sub.add_parser(
+        "datasets",
+        help="build, list and verify expert datasets",
+        formatter_class=raw,
+        epilog="examples:\n  bench datasets list\n  bench datasets verify\n"
+        "  bench datasets build acrobot\n  bench datasets build CartPole-v1 --horizon 200",
+    )
     data.add_argument("--root", type=Path, help="datasets folder (default: $BENCH_DATASETS or datasets/)")
     data_sub = data.add_subparsers(dest="action", required=True)
     build = data_sub.add_parser("build", help="make the expert, record trajectories and references")
@@ -69,10 +90,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return COMMANDS[args.command](args)
     except USER_ERRORS as error:
-        Console(stderr=True).print(f"[red]error:[/] {error}", highlight=False, markup=True)
+        Console(stderr=True, soft_wrap=True).print("[red]error:[/]", Text(str(error)))
         return 2
     except KeyboardInterrupt:
-        Console(stderr=True).print("[yellow]interrupted[/]: finished jobs are stored; rerun to do the rest")
+        Console(stderr=True, soft_wrap=True).print(
+            "[yellow]interrupted[/]: finished jobs are stored; rerun to do the rest"
+        )
         return 130
 
 
@@ -85,8 +108,10 @@ def cmd_run(args: argparse.Namespace) -> int:
     summary = run_suite(suite, results, args.executor, args.workers, console=console)
     rows = Store(results).rows()
     console.print(score_table(rows, f"{suite.name}: final scaled return (0 = random, 1 = expert)"))
-    console.print(f"{summary.done} done, {summary.skipped} already done, {summary.failed} failed; "
-                  f"rows: pandas.read_parquet({str(results)!r})")  # fmt: skip
+    console.print(
+        f"{summary.done} done, {summary.skipped} already done, {summary.failed} failed; "
+        f"rows: pandas.read_parquet({str(results)!r})"
+    )
     if summary.failed:
         console.print(f"[red]{summary.failed} jobs failed[/]: `bench status {results}` shows why; rerun to retry them")
     return min(summary.failed, 125)
@@ -95,8 +120,10 @@ def cmd_run(args: argparse.Namespace) -> int:
 def cmd_validate(args: argparse.Namespace) -> int:
     suite = spec.load_suite(args.suite)
     algorithms = ", ".join(suite.spec.algorithms)
-    console.print(f"{suite.source}: valid; {len(suite.spec.tasks)} tasks x {algorithms} x "
-                  f"{len(suite.spec.seed_list)} seeds = {len(suite.jobs)} jobs")  # fmt: skip
+    console.print(
+        f"{suite.source}: valid; {len(suite.spec.tasks)} tasks x {algorithms} x "
+        f"{len(suite.spec.seed_list)} seeds = {len(suite.jobs)} jobs"
+    )
     return 0
 
 
@@ -108,8 +135,14 @@ def cmd_list(args: argparse.Namespace) -> int:
         have = set(datasets.available())
         for domain in PAPER_DOMAINS.values():
             env = domain.make()
-            table.add_row(domain.name, domain.env_id, str(domain.horizon), _space(env.observation_space),
-                          _space(env.action_space), "yes" if domain.name in have else "no")  # fmt: skip
+            table.add_row(
+                domain.name,
+                domain.env_id,
+                str(domain.horizon),
+                _space(env.observation_space),
+                _space(env.action_space),
+                "yes" if domain.name in have else "no",
+            )
         console.print(table)
     if args.what in (None, "algorithms"):
         table = Table(title="algorithms")
@@ -149,10 +182,12 @@ def cmd_status(args: argparse.Namespace) -> int:
     done = store.done_ids()
     failed = records[(records["status"] == "failed") & ~records["job_id"].isin(done)] if not records.empty else records
     missing = [label for job_id, label in planned.items() if job_id not in done and job_id not in set(failed["job_id"])]
-    console.print(f"{args.results}: {len(planned) or len(records)} jobs: {len(done)} done, {len(failed)} failed, "
-                  f"{len(missing)} missing")  # fmt: skip
+    console.print(
+        f"{args.results}: {len(planned) or len(records)} jobs: {len(done)} done, {len(failed)} failed, "
+        f"{len(missing)} missing"
+    )
     for record in failed.to_dict("records"):
-        console.print(f"[red]failed[/] {record['label']}: {record['error']}")
+        console.print("[red]failed[/]", Text(f"{record['label']}: {record['error']}"))
     for label in missing:
         console.print(f"[yellow]missing[/] {label}")
     return 1 if len(failed) or missing else 0
@@ -175,9 +210,19 @@ def cmd_datasets(args: argparse.Namespace) -> int:
         for name in domains:
             m = json.loads(((args.root or datasets.default_root()) / name / "manifest.json").read_text())
             expert = m["expert"]
-            how = expert["description"] if expert["kind"] == "heuristic" else f"{expert['algorithm']} {expert['train_steps']} steps"
-            table.add_row(name, str(m["trajectories"]["count"]), str(m["horizon"]), how,
-                          f"{m['references']['expert']['mean']:.1f}", f"{m['references']['random']['mean']:.1f}")  # fmt: skip
+            how = (
+                expert["description"]
+                if expert["kind"] == "heuristic"
+                else f"{expert['algorithm']} {expert['train_steps']} steps"
+            )
+            table.add_row(
+                name,
+                str(m["trajectories"]["count"]),
+                str(m["horizon"]),
+                how,
+                f"{m['references']['expert']['mean']:.1f}",
+                f"{m['references']['random']['mean']:.1f}",
+            )
         console.print(table)
         return 0
     bad = 0
@@ -187,13 +232,17 @@ def cmd_datasets(args: argparse.Namespace) -> int:
             console.print(f"[green]ok[/]  {dataset.path}: {len(dataset.manifest['files'])} files match their sha256")
         except datasets.DatasetError as error:
             bad += 1
-            console.print(f"[red]bad[/] {error}")
+            console.print("[red]bad[/]", Text(str(error)))
     return 1 if bad else 0
 
 
 COMMANDS = {
-    "run": cmd_run, "validate": cmd_validate, "list": cmd_list, "status": cmd_status, "datasets": cmd_datasets,
-}  # fmt: skip
+    "run": cmd_run,
+    "validate": cmd_validate,
+    "list": cmd_list,
+    "status": cmd_status,
+    "datasets": cmd_datasets,
+}
 
 if __name__ == "__main__":
     sys.exit(main())

@@ -107,7 +107,9 @@ def load(domain: str, root: Path | None = None) -> Dataset:
     path = (root or default_root()) / domain
     manifest_path = path / "manifest.json"
     if not manifest_path.is_file():
-        raise DatasetError(f"no dataset for domain {domain!r} in {path.parent}: build it with `bench datasets build {domain}`")
+        raise DatasetError(
+            f"no dataset for domain {domain!r} in {path.parent}: build it with `bench datasets build {domain}`"
+        )
     try:
         manifest = json.loads(manifest_path.read_text())
     except json.JSONDecodeError as error:

@@ -10,9 +10,10 @@ The four paper domains are built in. Any other gymnasium id is a domain too, onc
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib import resources
-from typing import Any, Callable
+from typing import Any
 
 import gymnasium as gym
 import numpy as np

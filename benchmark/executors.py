@@ -22,9 +22,15 @@ def execute(job: Job, dataset_root: Path | None = None) -> JobOutcome:
     started = time.time()
     try:
         return run_job(job, dataset_root)
-    except Exception as error:  # noqa: BLE001 - a failing plugin must not stop the suite
-        return JobOutcome(job, "failed", error=f"{type(error).__name__}: {error}", traceback=traceback.format_exc(),
-                          started=started, finished=time.time())  # fmt: skip
+    except Exception as error:
+        return JobOutcome(
+            job,
+            "failed",
+            error=f"{type(error).__name__}: {error}",
+            traceback=traceback.format_exc(),
+            started=started,
+            finished=time.time(),
+        )
 
 
 def run_serial(jobs: list[Job], dataset_root: Path | None = None) -> Iterator[JobOutcome]:
@@ -51,8 +57,13 @@ def run_process(jobs: list[Job], workers: int, dataset_root: Path | None = None)
                 yield future.result()
             except Exception as error:  # the worker died (killed, out of memory): record it, go on
                 job = futures[future]
-                yield JobOutcome(job, "failed", error=f"worker died: {type(error).__name__}: {error}",
-                                 started=time.time(), finished=time.time())  # fmt: skip
+                yield JobOutcome(
+                    job,
+                    "failed",
+                    error=f"worker died: {type(error).__name__}: {error}",
+                    started=time.time(),
+                    finished=time.time(),
+                )
     finally:
         # On Ctrl-C or an early close, drop the jobs not started yet; the ones running finish or die with the pool.
         pool.shutdown(wait=True, cancel_futures=True)

@@ -45,15 +45,29 @@ HEURISTICS: dict[str, tuple[Policy, str]] = {
     "lunar-lander": (lunar_lander_heuristic, "gymnasium.envs.box2d.lunar_lander.heuristic (discrete)"),
 }
 
-# PPO hyperparameters of the trained experts (SB3 defaults where not listed). Acrobot follows the authors' expert
-# (ORIGINAL-CODE-FACTS 1.6); half-cheetah-discrete uses SB3 defaults with a wider network and more steps than theirs.
+# Recipes of the trained experts (SB3 defaults where not listed). Acrobot: DQN with the RL Baselines3 Zoo's tuned
+# hyperparameters (the authors' PPO recipe plateaus near -84 here); half-cheetah-discrete: PPO with SB3 defaults and
+# a wider network, as the authors' expert (ORIGINAL-CODE-FACTS 1.6).
 TRAINED_EXPERTS: dict[str, dict[str, Any]] = {
     "acrobot": {
-        "steps": 400_000,
-        "hyperparameters": {"n_steps": 256, "gamma": 0.99, "gae_lambda": 0.94, "n_epochs": 4, "ent_coef": 0.0},
+        "algorithm": "DQN",
+        "steps": 100_000,
+        "hyperparameters": {
+            "learning_rate": 6.3e-4,
+            "batch_size": 128,
+            "buffer_size": 50_000,
+            "learning_starts": 0,
+            "gamma": 0.99,
+            "target_update_interval": 250,
+            "train_freq": 4,
+            "gradient_steps": -1,
+            "exploration_fraction": 0.12,
+            "exploration_final_eps": 0.1,
+            "policy_kwargs": {"net_arch": [256, 256]},
+        },
     },
     "half-cheetah-discrete": {
-        "steps": 1_500_000,
+        "steps": 600_000,
         "hyperparameters": {"policy_kwargs": {"net_arch": [256, 256]}},
     },
 }
@@ -66,11 +80,11 @@ def rollout(domain: Domain, policy: Policy, seeds: range | list[int]) -> dict[st
     rewards (episodes x horizon, float64).
     """
     envs = [domain.make() for _ in seeds]
-    obs = np.stack([env.reset(seed=int(seed))[0] for env, seed in zip(envs, seeds)])
+    obs = np.stack([env.reset(seed=int(seed))[0] for env, seed in zip(envs, seeds, strict=False)])
     observations, actions, rewards = [obs], [], []
     for _ in range(domain.horizon):
         action = policy(obs)
-        steps = [env.step(a) for env, a in zip(envs, action)]
+        steps = [env.step(a) for env, a in zip(envs, action, strict=False)]
         obs = np.stack([s[0] for s in steps])
         observations.append(obs)
         actions.append(np.asarray(action))
@@ -91,25 +105,28 @@ def random_policy(action_space: gym.Space, seed: int) -> Policy:
     return lambda obs: np.array([space.sample() for _ in range(len(obs))])
 
 
-def sb3_policy(domain: Domain, hyperparameters: dict[str, Any], weights: dict[str, np.ndarray]) -> Policy:
-    """Rebuild a stored PPO expert from its hyperparameters and weights; deterministic actions."""
+def sb3_policy(
+    domain: Domain, algorithm: str, hyperparameters: dict[str, Any], weights: dict[str, np.ndarray]
+) -> Policy:
+    """Rebuild a stored SB3 expert from its hyperparameters and weights; deterministic actions."""
+    import stable_baselines3
     import torch
-    from stable_baselines3 import PPO
 
-    model = PPO("MlpPolicy", domain.make(), device="cpu", **hyperparameters)
+    model = getattr(stable_baselines3, algorithm)("MlpPolicy", domain.make(), device="cpu", **hyperparameters)
     model.policy.load_state_dict({k: torch.as_tensor(v) for k, v in weights.items()})
     return lambda obs: model.predict(obs, deterministic=True)[0]
 
 
 def train_expert(
-    domain: Domain, steps: int, hyperparameters: dict[str, Any], seed: int = 0, verbose: int = 0
+    domain: Domain, algorithm: str, steps: int, hyperparameters: dict[str, Any], seed: int = 0, verbose: int = 0
 ) -> dict[str, np.ndarray]:
-    """Train PPO on the domain's own reward in its fixed-horizon env; returns the policy's weights as arrays."""
+    """Train an SB3 learner on the domain's own reward in its fixed-horizon env; returns the policy's weights."""
+    import stable_baselines3
     import torch
-    from stable_baselines3 import PPO
 
     torch.set_num_threads(1)
-    model = PPO("MlpPolicy", domain.make(), seed=seed, device="cpu", verbose=verbose, **hyperparameters)
+    cls = getattr(stable_baselines3, algorithm)
+    model = cls("MlpPolicy", domain.make(), seed=seed, device="cpu", verbose=verbose, **hyperparameters)
     model.learn(steps)
     return {k: v.detach().cpu().numpy() for k, v in model.policy.state_dict().items()}
 
@@ -119,7 +136,7 @@ def expert_policy(dataset: Dataset, domain: Domain) -> Policy:
     expert = dataset.manifest["expert"]
     if expert["kind"] == "heuristic":
         return HEURISTICS[dataset.domain][0]
-    return sb3_policy(domain, expert["hyperparameters"], dataset.policy_weights())
+    return sb3_policy(domain, expert["algorithm"], expert["hyperparameters"], dataset.policy_weights())
 
 
 def build_dataset(
@@ -143,12 +160,12 @@ def build_dataset(
     else:
         recipe = TRAINED_EXPERTS.get(name, {"steps": 200_000, "hyperparameters": {}})
         train_steps = steps or recipe["steps"]
-        hyperparameters = recipe["hyperparameters"]
-        weights = train_expert(domain, train_steps, hyperparameters, verbose=verbose)
-        policy = sb3_policy(domain, hyperparameters, weights)
+        algorithm, hyperparameters = recipe.get("algorithm", "PPO"), recipe["hyperparameters"]
+        weights = train_expert(domain, algorithm, train_steps, hyperparameters, verbose=verbose)
+        policy = sb3_policy(domain, algorithm, hyperparameters, weights)
         expert = {
             "kind": "sb3",
-            "algorithm": "PPO",
+            "algorithm": algorithm,
             "policy": "MlpPolicy",
             "hyperparameters": hyperparameters,
             "train_steps": train_steps,
@@ -185,7 +202,8 @@ def build_dataset(
             "reset_seeds": f"{REFERENCE_SEEDS.start}..{REFERENCE_SEEDS.stop - 1}",
         },
         "files": written,
-        "command": f"bench datasets build {name}" + (f" --horizon {horizon}" if not domain.builtin else "")
+        "command": f"bench datasets build {name}"
+        + (f" --horizon {horizon}" if not domain.builtin else "")
         + (f" --steps {steps}" if steps else ""),
         "build_seconds": round(time.time() - started, 1),
         "versions": package_versions(),

@@ -3,6 +3,7 @@ only its learning (see benchmark.protocol)."""
 
 from __future__ import annotations
 
+import contextlib
 import random
 import time
 from dataclasses import dataclass, field
@@ -121,9 +122,17 @@ def run_job(job: Job, dataset_root: Any = None) -> JobOutcome:
         returns = evaluate(domain, algorithm, seeds)  # type: ignore[arg-type]
         eval_seconds += time.time() - t0
         scaled = dataset.scaled(returns)
-        for episode, (ret, sc) in enumerate(zip(returns, scaled)):
-            rows.append({"step": step, "env_steps": counter.used, "episode": episode, "return": float(ret),
-                         "scaled_return": float(sc), "wall_time": time.time() - started})  # fmt: skip
+        for episode, (ret, sc) in enumerate(zip(returns, scaled, strict=False)):
+            rows.append(
+                {
+                    "step": step,
+                    "env_steps": counter.used,
+                    "episode": episode,
+                    "return": float(ret),
+                    "scaled_return": float(sc),
+                    "wall_time": time.time() - started,
+                }
+            )
 
     counter = StepCounter(budget, checkpoints, on_checkpoint)
     probe = domain.make()
@@ -139,13 +148,18 @@ def run_job(job: Job, dataset_root: Any = None) -> JobOutcome:
         expert_policy=experts.expert_policy(dataset, domain) if Capability.EXPERT_POLICY in capabilities else None,
     )
     algorithm = cls(context)
-    try:
+    with contextlib.suppress(BudgetExhausted):
         algorithm.learn()
-    except BudgetExhausted:
-        pass
     # An algorithm that stopped early (or never steps, like `random`) is evaluated at every remaining checkpoint.
     while counter.checkpoints:
         on_checkpoint(counter.checkpoints.pop(0))
     finished = time.time()
-    return JobOutcome(job, "done", rows, started=started, finished=finished,
-                      train_seconds=finished - started - eval_seconds, eval_seconds=eval_seconds)  # fmt: skip
+    return JobOutcome(
+        job,
+        "done",
+        rows,
+        started=started,
+        finished=finished,
+        train_seconds=finished - started - eval_seconds,
+        eval_seconds=eval_seconds,
+    )

@@ -19,7 +19,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
-from enum import Enum
+from enum import StrEnum
 from typing import ClassVar
 
 import gymnasium as gym
@@ -30,7 +30,7 @@ from benchmark.datasets import Demonstrations
 from benchmark.domains import Domain
 
 
-class Capability(str, Enum):
+class Capability(StrEnum):
     """What an algorithm may use beyond observation-only demonstrations and a reward-free env."""
 
     ENV_REWARD = "env_reward"  # the environment's true reward during training

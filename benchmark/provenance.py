@@ -8,9 +8,18 @@ from importlib import metadata
 from pathlib import Path
 
 PACKAGES = (
-    "cbirl-bench", "torch", "numpy", "gymnasium", "mujoco", "box2d", "stable-baselines3", "imitation",
-    "pandas", "pyarrow", "pydantic",
-)  # fmt: skip
+    "cbirl-bench",
+    "torch",
+    "numpy",
+    "gymnasium",
+    "mujoco",
+    "box2d",
+    "stable-baselines3",
+    "imitation",
+    "pandas",
+    "pyarrow",
+    "pydantic",
+)
 
 
 def package_versions() -> dict[str, str]:

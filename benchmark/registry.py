@@ -12,9 +12,10 @@ A name given twice (two built-ins, a built-in and a plugin, or two plugins) is a
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.metadata import EntryPoint, entry_points
-from typing import Callable, TypeVar
+from typing import TypeVar
 
 from benchmark.protocol import Algorithm
 
@@ -55,7 +56,9 @@ def _plugins() -> dict[str, EntryPoint]:
     found: dict[str, EntryPoint] = {}
     for point in entry_points(group=ENTRY_POINT_GROUP):
         if point.name in found and found[point.name].value != point.value:
-            raise RegistryError(f"algorithm {point.name!r} is declared by two plugins: {found[point.name].value} and {point.value}")
+            raise RegistryError(
+                f"algorithm {point.name!r} is declared by two plugins: {found[point.name].value} and {point.value}"
+            )
         found[point.name] = point
     return found
 
@@ -68,7 +71,9 @@ def get(name: str) -> type[Algorithm]:
     """The algorithm class registered as `name`, importing its module on first use."""
     builtin, plugins = _builtin_modules(), _plugins()
     if name in builtin and name in plugins:
-        raise RegistryError(f"algorithm {name!r} is both built in ({builtin[name]}) and a plugin ({plugins[name].value})")
+        raise RegistryError(
+            f"algorithm {name!r} is both built in ({builtin[name]}) and a plugin ({plugins[name].value})"
+        )
     if name not in _registered:
         if name in builtin:
             importlib.import_module(builtin[name])

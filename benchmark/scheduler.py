@@ -10,6 +10,7 @@ import pandas as pd
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
+from rich.text import Text
 
 from benchmark import registry
 from benchmark.executors import run_process, run_serial
@@ -34,17 +35,21 @@ def run_suite(
     console: Console | None = None,
 ) -> RunSummary:
     """Run every job of `suite` not yet done in `results`; failed and missing jobs are (re)run."""
-    console = console or Console()
+    console = console or Console(soft_wrap=True)
     store = Store(results)
     jobs = list(suite.jobs)
     store.write_plan({job.id: job.label for job in jobs})
     moved = store.set_aside_superseded({job.id for job in jobs})
     if moved:
-        console.print(f"[yellow]{len(moved)} result files of jobs no longer in the suite moved to {results / '_superseded'}")
+        console.print(
+            f"[yellow]{len(moved)} result files of jobs no longer in the suite moved to {results / '_superseded'}"
+        )
     done_before = store.done_ids()
     todo = [job for job in jobs if job.id not in done_before]
-    console.print(f"suite [bold]{suite.name}[/]: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, "
-                  f"{len(todo)} to run with the {executor} executor -> {results}")  # fmt: skip
+    console.print(
+        f"suite [bold]{suite.name}[/]: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, "
+        f"{len(todo)} to run with the {executor} executor -> {results}"
+    )
     privileged = {name: registry.get(name).privileged() for name in suite.spec.algorithms}
     outcomes = run_serial(todo, dataset_root) if executor == "serial" else run_process(todo, workers, dataset_root)
     done = failed = 0
@@ -57,11 +62,13 @@ def run_suite(
             if outcome.status == "done":
                 done += 1
                 final = [r["scaled_return"] for r in outcome.rows if r["step"] == outcome.job.spec["budget"]]
-                console.print(f"[green]done[/]   {outcome.job.label}: final scaled return {np.median(final):.3f} "
-                              f"(median), {seconds:.1f} s")  # fmt: skip
+                console.print(
+                    f"[green]done[/]   {outcome.job.label}: final scaled return {np.median(final):.3f} "
+                    f"(median), {seconds:.1f} s"
+                )
             else:
                 failed += 1
-                console.print(f"[red]failed[/] {outcome.job.label}: {outcome.error}")
+                console.print("[red]failed[/]", Text(f"{outcome.job.label}: {outcome.error}"))
             progress.advance(bar)
     return RunSummary(len(jobs), len(jobs) - len(todo), done, failed)
 
@@ -74,15 +81,17 @@ def final_scores(rows: pd.DataFrame) -> pd.DataFrame:
     keys = ["domain", "trajectories", "subsample", "algorithm"]
     last = rows[rows["step"] == rows.groupby(keys)["step"].transform("max")]
     grouped = last.groupby(keys)
-    return pd.DataFrame({
-        "median": grouped["scaled_return"].median(),
-        "q25": grouped["scaled_return"].quantile(0.25),
-        "q75": grouped["scaled_return"].quantile(0.75),
-        "seeds": grouped["seed"].nunique(),
-        "return": grouped["return"].mean(),
-        "step": grouped["step"].max(),
-        "privileged": grouped["privileged"].first(),
-    }).reset_index()  # fmt: skip
+    return pd.DataFrame(
+        {
+            "median": grouped["scaled_return"].median(),
+            "q25": grouped["scaled_return"].quantile(0.25),
+            "q75": grouped["scaled_return"].quantile(0.75),
+            "seeds": grouped["seed"].nunique(),
+            "return": grouped["return"].mean(),
+            "step": grouped["step"].max(),
+            "privileged": grouped["privileged"].first(),
+        }
+    ).reset_index()
 
 
 def score_table(rows: pd.DataFrame, title: str) -> Table:
@@ -91,6 +100,13 @@ def score_table(rows: pd.DataFrame, title: str) -> Table:
         table.add_column(column, justify="left" if column in ("domain", "demos", "algorithm") else "right")
     for r in final_scores(rows).to_dict("records"):
         name = f"{r['algorithm']} (privileged)" if r["privileged"] else r["algorithm"]
-        table.add_row(r["domain"], f"n{r['trajectories']} k{r['subsample']}", name, str(r["step"]),
-                      f"{r['median']:.3f} [{r['q25']:.3f}, {r['q75']:.3f}]", str(r["seeds"]), f"{r['return']:.1f}")  # fmt: skip
+        table.add_row(
+            r["domain"],
+            f"n{r['trajectories']} k{r['subsample']}",
+            name,
+            str(r["step"]),
+            f"{r['median']:.3f} [{r['q25']:.3f}, {r['q75']:.3f}]",
+            str(r["seeds"]),
+            f"{r['return']:.1f}",
+        )
     return table

@@ -144,7 +144,7 @@ class SuiteError(ValueError):
     """Everything wrong with a suite file, one problem per line."""
 
     def __init__(self, problems: Sequence[Problem]) -> None:
-        self.problems = list(problems)
+        self.problems = list(dict.fromkeys(problems))  # a problem of a shared key is found once per task
         super().__init__("\n".join(map(str, self.problems)))
 
 
@@ -171,7 +171,9 @@ def _compose_with_lines(text: str, file: str) -> tuple[Any, dict[Loc, int]]:
                 for key_node, value_node in n.value:
                     key = key_node.value
                     if key in seen:
-                        raise SuiteError([Problem(file, key_node.start_mark.line + 1, format_key((*loc, key)), "duplicate key")])
+                        raise SuiteError(
+                            [Problem(file, key_node.start_mark.line + 1, format_key((*loc, key)), "duplicate key")]
+                        )
                     seen.add(key)
                     lines[(*loc, key)] = key_node.start_mark.line + 1
                     walk(value_node, (*loc, key))
@@ -187,6 +189,23 @@ def _compose_with_lines(text: str, file: str) -> tuple[Any, dict[Loc, int]]:
         raise SuiteError([Problem(file, line, "", f"not valid YAML: {getattr(error, 'problem', error)}")]) from None
     finally:
         loader.dispose()
+
+
+def _document_loc(data: Any, loc: Loc, missing: bool) -> Loc:
+    """Drop the parts of a pydantic error location that are not in the document (union member tags such as
+    'list[int]'); the last part of a 'missing' error is kept, since it names the absent key."""
+    kept: list[str | int] = []
+    node = data
+    for i, part in enumerate(loc):
+        inside = (isinstance(node, dict) and part in node) or (
+            isinstance(node, list) and isinstance(part, int) and part < len(node)
+        )
+        if inside:
+            kept.append(part)
+            node = node[part]  # type: ignore[index]
+        elif missing and i == len(loc) - 1:
+            kept.append(part)
+    return tuple(kept)
 
 
 def _line(lines: dict[Loc, int], loc: Loc) -> int | None:
@@ -223,11 +242,17 @@ def load_suite(name_or_path: str | Path, dataset_root: Path | None = None) -> Su
     try:
         spec = SuiteSpec.model_validate(data)
     except ValidationError as error:
+        locs = [_document_loc(data, tuple(e["loc"]), e["type"] == "missing") for e in error.errors()]
         raise SuiteError(
-            [Problem(file, _line(lines, tuple(e["loc"])), format_key(tuple(e["loc"])), e["msg"]) for e in error.errors()]
+            [
+                Problem(file, _line(lines, loc), format_key(loc), e["msg"])
+                for loc, e in zip(locs, error.errors(), strict=False)
+            ]
         ) from None
     problems: list[Problem] = []
-    jobs = _expand(spec, dataset_root, lambda loc, msg: problems.append(Problem(file, _line(lines, loc), format_key(loc), msg)))
+    jobs = _expand(
+        spec, dataset_root, lambda loc, msg: problems.append(Problem(file, _line(lines, loc), format_key(loc), msg))
+    )
     if problems:
         raise SuiteError(problems)
     return Suite(spec, path, tuple(jobs))
@@ -255,7 +280,10 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Jo
             problem(("tasks", t, "domain"), str(error))
             continue
         if spec.evaluation.every > task.budget:
-            problem(("evaluation", "every"), f"evaluation every {spec.evaluation.every} steps exceeds task {t}'s budget of {task.budget}")
+            problem(
+                ("evaluation", "every"),
+                f"evaluation every {spec.evaluation.every} steps exceeds task {t}'s budget of {task.budget}",
+            )
         try:
             dataset = datasets.load(task.domain, dataset_root)
         except datasets.DatasetError as error:
@@ -274,7 +302,10 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Jo
             }
             where = ("algorithms", name, "demonstrations") if override.trajectories else ("tasks", t, "demonstrations")
             if demos["trajectories"] > dataset.trajectories:
-                problem((*where, "trajectories"), f"{demos['trajectories']} trajectories asked, the {task.domain} dataset holds {dataset.trajectories}")
+                problem(
+                    (*where, "trajectories"),
+                    f"{demos['trajectories']} trajectories asked, the dataset holds {dataset.trajectories}",
+                )
                 continue
             if demos["subsample"] > domain.horizon:
                 problem((*where, "subsample"), f"subsample {demos['subsample']} exceeds the horizon {domain.horizon}")
@@ -284,7 +315,9 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Jo
                 params = cls.Params.model_validate(raw_params).model_dump(mode="json")
             except ValidationError as error:
                 for e in error.errors():
-                    origin = "per_domain" if e["loc"] and e["loc"][0] in entry.per_domain.get(task.domain, {}) else "params"
+                    origin = (
+                        "per_domain" if e["loc"] and e["loc"][0] in entry.per_domain.get(task.domain, {}) else "params"
+                    )
                     loc = ("algorithms", name, origin, *((task.domain,) if origin == "per_domain" else ()), *e["loc"])
                     problem(loc, e["msg"])
                 continue
@@ -301,4 +334,4 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Jo
                     "dataset_sha256": dataset.digest,
                 }
                 jobs.append(Job(spec.name, job_spec))
-    return jobs
+    return list({job.id: job for job in jobs}.values())  # a task listed twice is one set of jobs

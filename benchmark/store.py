@@ -16,7 +16,6 @@ import json
 import os
 import tempfile
 from pathlib import Path
-from typing import Any
 
 import pandas as pd
 import pyarrow as pa
@@ -82,31 +81,52 @@ class Store:
         return {job_id for job_id in done if self.rows_path(job_id).is_file()}
 
     def rows(self) -> pd.DataFrame:
-        return pd.read_parquet(self.root) if any(self.root.glob("*.parquet")) else pd.DataFrame(columns=list(ROW_COLUMNS))
+        return (
+            pd.read_parquet(self.root) if any(self.root.glob("*.parquet")) else pd.DataFrame(columns=list(ROW_COLUMNS))
+        )
 
     def write(self, outcome: JobOutcome, privileged: bool) -> None:
         """Store a finished job: its rows (if done), then its record."""
         job, spec = outcome.job, outcome.job.spec
-        provenance = {"spec": json.dumps(spec, sort_keys=True), "versions": json.dumps(package_versions()), **git_state()}
+        provenance = {
+            "spec": json.dumps(spec, sort_keys=True),
+            "versions": json.dumps(package_versions()),
+            **git_state(),
+        }
         if outcome.status == "done":
             base = {
-                "suite": job.suite, "job_id": job.id, "domain": spec["domain"],
-                "trajectories": spec["demonstrations"]["trajectories"], "subsample": spec["demonstrations"]["subsample"],
-                "algorithm": spec["algorithm"], "params_hash": job.params_hash, "privileged": privileged,
+                "suite": job.suite,
+                "job_id": job.id,
+                "domain": spec["domain"],
+                "trajectories": spec["demonstrations"]["trajectories"],
+                "subsample": spec["demonstrations"]["subsample"],
+                "algorithm": spec["algorithm"],
+                "params_hash": job.params_hash,
+                "privileged": privileged,
                 "seed": spec["seed"],
-            }  # fmt: skip
+            }
             table = pa.Table.from_pylist([{**base, **row} for row in outcome.rows], schema=ROW_SCHEMA)
             metadata = {k: json.dumps(v) if not isinstance(v, str) else v for k, v in provenance.items()}
             _write_atomically(table.replace_schema_metadata(metadata), self.rows_path(job.id))
         else:
             self.rows_path(job.id).unlink(missing_ok=True)
         record = {
-            "job_id": job.id, "suite": job.suite, "label": job.label, "domain": spec["domain"],
-            "algorithm": spec["algorithm"], "seed": spec["seed"], "privileged": privileged, "status": outcome.status,
-            "error": outcome.error, "traceback": outcome.traceback, "started": outcome.started,
-            "finished": outcome.finished, "train_seconds": outcome.train_seconds, "eval_seconds": outcome.eval_seconds,
+            "job_id": job.id,
+            "suite": job.suite,
+            "label": job.label,
+            "domain": spec["domain"],
+            "algorithm": spec["algorithm"],
+            "seed": spec["seed"],
+            "privileged": privileged,
+            "status": outcome.status,
+            "error": outcome.error,
+            "traceback": outcome.traceback,
+            "started": outcome.started,
+            "finished": outcome.finished,
+            "train_seconds": outcome.train_seconds,
+            "eval_seconds": outcome.eval_seconds,
             **provenance,
-        }  # fmt: skip
+        }
         _write_atomically(pa.Table.from_pylist([record]), self.record_path(job.id))
 
     def write_plan(self, labels: dict[str, str]) -> None:

@@ -1,0 +1,129 @@
+"""Scheduler, store and CLI end to end: resume after kill -9, failures recorded, identical rows across executors."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pandas as pd
+from rich.console import Console
+
+from benchmark.cli import main
+from benchmark.scheduler import run_suite
+from benchmark.spec import load_suite
+from benchmark.store import Store
+
+SUITE = """\
+name: resumable
+seeds: 3
+evaluation: {every: 500, episodes: 2}
+tasks:
+  - {domain: mountain-car, budget: 1000}
+algorithms:
+  random: {}
+  rl: {params: {learner: PPO, hyperparameters: {n_steps: 128, batch_size: 64}}}
+"""
+
+
+def quiet() -> Console:
+    return Console(file=open(os.devnull, "w"))
+
+
+def bench(*args: str) -> subprocess.Popen:
+    return subprocess.Popen(
+        [sys.executable, "-m", "benchmark.cli", *args], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True
+    )
+
+
+def test_kill_9_then_rerun_completes_without_duplicate_or_lost_rows(tmp_path: Path) -> None:
+    suite, results = tmp_path / "suite.yaml", tmp_path / "results"
+    suite.write_text(SUITE)
+    first = bench("run", str(suite), "--results", str(results), "--executor", "serial")
+    deadline = time.time() + 120
+    while not list((results / "_jobs").glob("*.parquet")) and time.time() < deadline:
+        time.sleep(0.05)
+    os.kill(first.pid, signal.SIGKILL)
+    first.wait()
+    finished_before = len(list((results / "_jobs").glob("*.parquet")))
+    assert 1 <= finished_before < 6
+
+    second = bench("run", str(suite), "--results", str(results), "--executor", "serial")
+    output = second.communicate(timeout=300)[0]
+    assert second.returncode == 0, output
+    assert f"{finished_before} already done" in output
+    rows = pd.read_parquet(results)
+    assert len(rows) == 6 * 2 * 2  # 6 jobs x 2 evaluations x 2 episodes
+    assert not rows.duplicated(["job_id", "step", "episode"]).any()
+    assert not list(results.glob(".tmp-*"))  # no half-written file left in the read path
+
+
+def test_a_failing_job_is_recorded_and_the_others_finish(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(
+        SUITE.replace(
+            "  rl: {params: {learner: PPO, hyperparameters: {n_steps: 128, batch_size: 64}}}", "  test-crash: {}"
+        )
+    )
+    summary = run_suite(load_suite(path), tmp_path / "out", executor="serial", console=quiet())
+    assert (summary.done, summary.failed) == (3, 3)
+    records = Store(tmp_path / "out").records()
+    crashed = records[records["algorithm"] == "test-crash"]
+    assert set(crashed["status"]) == {"failed"}
+    assert all("planted failure" in tb for tb in crashed["traceback"])
+    assert crashed["commit"].notna().all() and crashed["versions"].str.contains("torch").all()
+    assert set(pd.read_parquet(tmp_path / "out")["algorithm"]) == {"random"}
+    again = run_suite(load_suite(path), tmp_path / "out", executor="serial", console=quiet())
+    assert (again.skipped, again.failed) == (3, 3)  # only the failed jobs are rerun
+
+
+def test_process_and_serial_executors_give_identical_rows(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(SUITE.replace("seeds: 3", "seeds: 1"))
+    suite = load_suite(path)
+    run_suite(suite, tmp_path / "serial", executor="serial", console=quiet())
+    run_suite(suite, tmp_path / "process", executor="process", workers=2, console=quiet())
+    columns = ["job_id", "step", "episode", "return", "scaled_return"]
+    serial = pd.read_parquet(tmp_path / "serial")[columns].sort_values(columns[:3]).reset_index(drop=True)
+    process = pd.read_parquet(tmp_path / "process")[columns].sort_values(columns[:3]).reset_index(drop=True)
+    pd.testing.assert_frame_equal(serial, process)
+
+
+def test_a_changed_spec_runs_anew_and_old_rows_are_set_aside(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(
+        SUITE.replace("  rl: {params: {learner: PPO, hyperparameters: {n_steps: 128, batch_size: 64}}}\n", "")
+    )
+    run_suite(load_suite(path), tmp_path / "out", executor="serial", console=quiet())
+    path.write_text(path.read_text().replace("episodes: 2", "episodes: 3"))
+    summary = run_suite(load_suite(path), tmp_path / "out", executor="serial", console=quiet())
+    assert summary.skipped == 0 and summary.done == 3
+    assert len(pd.read_parquet(tmp_path / "out")) == 3 * 2 * 3
+    assert len(list((tmp_path / "out" / "_superseded").glob("*.parquet"))) == 3
+
+
+def test_cli_refuses_a_bad_suite_without_traceback(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "bad.yaml"
+    path.write_text(SUITE.replace("budget: 1000", "budget: -5"))
+    assert main(["validate", str(path)]) == 2
+    err = capsys.readouterr().err
+    assert f"{path}:5: tasks[0].budget" in err and "Traceback" not in err
+    assert main(["run", str(path), "--results", str(tmp_path / "r")]) == 2
+    assert not (tmp_path / "r").exists()
+
+
+def test_cli_status_lists_failed_and_missing_jobs(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "suite.yaml"
+    path.write_text(
+        SUITE.replace(
+            "  rl: {params: {learner: PPO, hyperparameters: {n_steps: 128, batch_size: 64}}}", "  test-crash: {}"
+        )
+    )
+    run_suite(load_suite(path), tmp_path / "out", executor="serial", console=quiet())
+    Store(tmp_path / "out").record_path(load_suite(path).jobs[0].id).unlink()
+    assert main(["status", str(tmp_path / "out")]) == 1
+    out = capsys.readouterr().out
+    assert "2 done, 3 failed, 1 missing" in out and "planted failure" in out

@@ -1,0 +1,94 @@
+"""Suite validation: every class of error is refused with the file, the line and the key."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from benchmark.spec import SuiteError, load_suite
+
+VALID = """\
+name: check
+seeds: 2
+evaluation: {every: 100, episodes: 2}
+tasks:
+  - domain: mountain-car
+    budget: 200
+    demonstrations: {trajectories: 1, subsample: 10}
+algorithms:
+  random: {}
+  rl:
+    params: {learner: DQN}
+    per_domain: {mountain-car: {n_envs: 2}}
+    demonstrations: {subsample: 1}
+"""
+
+
+def problems(tmp_path: Path, text: str) -> list[str]:
+    path = tmp_path / "suite.yaml"
+    path.write_text(text)
+    with pytest.raises(SuiteError) as caught:
+        load_suite(path)
+    return [str(p) for p in caught.value.problems]
+
+
+def test_valid_suite_expands_into_jobs(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(VALID)
+    suite = load_suite(path)
+    assert len(suite.jobs) == 4  # 1 task x 2 algorithms x 2 seeds
+    rl = next(j for j in suite.jobs if j.spec["algorithm"] == "rl")
+    assert rl.spec["params"]["learner"] == "DQN" and rl.spec["params"]["n_envs"] == 2  # per_domain merged
+    assert rl.spec["demonstrations"] == {"trajectories": 1, "subsample": 1}  # per-algorithm override
+    assert len({j.id for j in suite.jobs}) == 4
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "line", "key", "words"),
+    [
+        ("    budget: 200", "    bugdet: 200", 6, "tasks[0].bugdet", "Extra inputs"),  # unknown key
+        ("    budget: 200", "    budget: lots", 6, "tasks[0].budget", "integer"),  # wrong type
+        ("    budget: 200", "    budget: 0", 6, "tasks[0].budget", "greater than 0"),  # non-positive budget
+        ("subsample: 10}", "subsample: 0}", 7, "tasks[0].demonstrations.subsample", "greater than 0"),
+        ("seeds: 2", "seeds: 0", 2, "seeds", "greater than 0"),
+        ("  - domain: mountain-car", "  - domain: mountain-bike", 5, "tasks[0].domain", "unknown domain"),
+        ("  random: {}", "  randmo: {}", 9, "algorithms.randmo", "unknown algorithm"),
+        ("{trajectories: 1,", "{trajectories: 99,", 7, "tasks[0].demonstrations.trajectories", "holds 20"),
+        ("{every: 100,", "{every: 1000,", 3, "evaluation.every", "exceeds"),
+        ("{learner: DQN}", "{learner: DQN, gamma: 0.9}", 11, "algorithms.rl.params.gamma", "Extra inputs"),
+        ("{n_envs: 2}", "{n_envs: two}", 12, "algorithms.rl.per_domain.mountain-car.n_envs", "integer"),
+        ("name: check", "name: check\nname: again", 2, "name", "duplicate key"),
+    ],
+)
+def test_each_error_names_file_line_and_key(
+    tmp_path: Path, old: str, new: str, line: int, key: str, words: str
+) -> None:
+    assert old in VALID
+    found = problems(tmp_path, VALID.replace(old, new, 1))
+    expected = f"{tmp_path / 'suite.yaml'}:{line}: {key}: "
+    assert any(p.startswith(expected) and words in p for p in found), found
+
+
+def test_missing_key_points_at_its_parent(tmp_path: Path) -> None:
+    found = problems(tmp_path, VALID.replace("    budget: 200\n", ""))
+    assert any(":5: tasks[0].budget: Field required" in p for p in found), found
+
+
+def test_broken_yaml_is_a_clean_error(tmp_path: Path) -> None:
+    found = problems(tmp_path, "name: x\ntasks: [\n")
+    assert found and "not valid YAML" in found[0] and ":3" in found[0]
+
+
+def test_yaml_tags_are_not_executed(tmp_path: Path) -> None:
+    found = problems(tmp_path, "name: !!python/object/apply:os.system ['true']\n")
+    assert "not valid YAML" in found[0]
+
+
+def test_job_id_changes_with_the_spec(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(VALID)
+    before = {j.id for j in load_suite(path).jobs}
+    path.write_text(VALID.replace("budget: 200", "budget: 300"))
+    after = {j.id for j in load_suite(path).jobs}
+    assert before.isdisjoint(after)
