@@ -25,6 +25,7 @@ Policy = Callable[[np.ndarray], np.ndarray]
 
 TRAJECTORY_SEEDS = range(0, 20)  # reset seeds of the stored expert trajectories
 REFERENCE_SEEDS = range(10_000, 10_100)  # reset seeds of the random and expert reference returns (100 episodes)
+NORMALIZER_CLIP, NORMALIZER_EPSILON = 10.0, 1e-8  # VecNormalize's defaults
 
 
 def mountain_car_heuristic(obs: np.ndarray) -> np.ndarray:
@@ -45,26 +46,15 @@ HEURISTICS: dict[str, tuple[Policy, str]] = {
     "lunar-lander": (lunar_lander_heuristic, "gymnasium.envs.box2d.lunar_lander.heuristic (discrete)"),
 }
 
-# Recipes of the trained experts (SB3 defaults where not listed). Acrobot: DQN with the RL Baselines3 Zoo's tuned
-# hyperparameters (the authors' PPO recipe plateaus near -84 here); half-cheetah-discrete: PPO with SB3 defaults and
-# a wider network, as the authors' expert (ORIGINAL-CODE-FACTS 1.6).
+# Recipes of the trained experts (SB3 defaults where not listed). Acrobot: the authors' PPO hyperparameters
+# (ORIGINAL-CODE-FACTS 1.6) with the RL Baselines3 Zoo's 16 envs, normalisation and 1M steps (on one env for 150k
+# steps it plateaus near -84 here); half-cheetah-discrete: PPO with SB3 defaults and a wider network.
 TRAINED_EXPERTS: dict[str, dict[str, Any]] = {
     "acrobot": {
-        "algorithm": "DQN",
-        "steps": 100_000,
-        "hyperparameters": {
-            "learning_rate": 6.3e-4,
-            "batch_size": 128,
-            "buffer_size": 50_000,
-            "learning_starts": 0,
-            "gamma": 0.99,
-            "target_update_interval": 250,
-            "train_freq": 4,
-            "gradient_steps": -1,
-            "exploration_fraction": 0.12,
-            "exploration_final_eps": 0.1,
-            "policy_kwargs": {"net_arch": [256, 256]},
-        },
+        "steps": 1_000_000,
+        "n_envs": 16,
+        "normalize": True,
+        "hyperparameters": {"n_steps": 256, "gamma": 0.99, "gae_lambda": 0.94, "n_epochs": 4, "ent_coef": 0.0},
     },
     "half-cheetah-discrete": {
         "steps": 600_000,
@@ -108,27 +98,44 @@ def random_policy(action_space: gym.Space, seed: int) -> Policy:
 def sb3_policy(
     domain: Domain, algorithm: str, hyperparameters: dict[str, Any], weights: dict[str, np.ndarray]
 ) -> Policy:
-    """Rebuild a stored SB3 expert from its hyperparameters and weights; deterministic actions."""
+    """Rebuild a stored SB3 expert from its hyperparameters and weights; deterministic actions.
+
+    Weights named `normalizer.mean` / `normalizer.var` are VecNormalize's observation statistics, applied first.
+    """
     import stable_baselines3
     import torch
 
     model = getattr(stable_baselines3, algorithm)("MlpPolicy", domain.make(), device="cpu", **hyperparameters)
-    model.policy.load_state_dict({k: torch.as_tensor(v) for k, v in weights.items()})
-    return lambda obs: model.predict(obs, deterministic=True)[0]
+    network = {k: torch.as_tensor(v) for k, v in weights.items() if not k.startswith("normalizer.")}
+    model.policy.load_state_dict(network)
+    if "normalizer.mean" not in weights:
+        return lambda obs: model.predict(obs, deterministic=True)[0]
+    mean, std = weights["normalizer.mean"], np.sqrt(weights["normalizer.var"] + NORMALIZER_EPSILON)
+    return lambda obs: model.predict(
+        np.clip((obs - mean) / std, -NORMALIZER_CLIP, NORMALIZER_CLIP), deterministic=True
+    )[0]
 
 
 def train_expert(
-    domain: Domain, algorithm: str, steps: int, hyperparameters: dict[str, Any], seed: int = 0, verbose: int = 0
+    domain: Domain, recipe: dict[str, Any], steps: int, seed: int = 0, verbose: int = 0
 ) -> dict[str, np.ndarray]:
-    """Train an SB3 learner on the domain's own reward in its fixed-horizon env; returns the policy's weights."""
+    """Train an SB3 learner on the domain's own reward in its fixed-horizon env; returns the policy's weights
+    (and the observation normaliser's statistics when the recipe normalises)."""
     import stable_baselines3
     import torch
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
     torch.set_num_threads(1)
-    cls = getattr(stable_baselines3, algorithm)
-    model = cls("MlpPolicy", domain.make(), seed=seed, device="cpu", verbose=verbose, **hyperparameters)
+    env = DummyVecEnv([domain.make] * recipe.get("n_envs", 1))
+    if recipe.get("normalize"):
+        env = VecNormalize(env, clip_obs=NORMALIZER_CLIP, epsilon=NORMALIZER_EPSILON)
+    cls = getattr(stable_baselines3, recipe.get("algorithm", "PPO"))
+    model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=verbose, **recipe["hyperparameters"])
     model.learn(steps)
-    return {k: v.detach().cpu().numpy() for k, v in model.policy.state_dict().items()}
+    weights = {k: v.detach().cpu().numpy() for k, v in model.policy.state_dict().items()}
+    if recipe.get("normalize"):
+        weights.update({"normalizer.mean": env.obs_rms.mean, "normalizer.var": env.obs_rms.var})
+    return weights
 
 
 def expert_policy(dataset: Dataset, domain: Domain) -> Policy:
@@ -161,13 +168,15 @@ def build_dataset(
         recipe = TRAINED_EXPERTS.get(name, {"steps": 200_000, "hyperparameters": {}})
         train_steps = steps or recipe["steps"]
         algorithm, hyperparameters = recipe.get("algorithm", "PPO"), recipe["hyperparameters"]
-        weights = train_expert(domain, algorithm, train_steps, hyperparameters, verbose=verbose)
+        weights = train_expert(domain, recipe, train_steps, verbose=verbose)
         policy = sb3_policy(domain, algorithm, hyperparameters, weights)
         expert = {
             "kind": "sb3",
             "algorithm": algorithm,
             "policy": "MlpPolicy",
             "hyperparameters": hyperparameters,
+            "n_envs": recipe.get("n_envs", 1),
+            "normalize": bool(recipe.get("normalize")),
             "train_steps": train_steps,
             "train_seed": 0,
             "policy_file": "policy.npz",

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
+from rich import box
 from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
@@ -95,18 +96,27 @@ def final_scores(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def score_table(rows: pd.DataFrame, title: str) -> Table:
-    table = Table(title=title)
+    """The final-score table printed after a run; privileged references are marked with *."""
+    table = Table(
+        title=title,
+        caption="* privileged reference: uses more than observed expert states",
+        box=box.SIMPLE_HEAD,
+        padding=(0, 1, 0, 0),
+        pad_edge=False,
+    )
     for column in ("domain", "demos", "algorithm", "step", "median [q25, q75]", "seeds", "return"):
-        table.add_column(column, justify="left" if column in ("domain", "demos", "algorithm") else "right")
+        table.add_column(
+            Text(column), no_wrap=True, justify="left" if column in ("domain", "demos", "algorithm") else "right"
+        )
     for r in final_scores(rows).to_dict("records"):
-        name = f"{r['algorithm']} (privileged)" if r["privileged"] else r["algorithm"]
-        table.add_row(
+        cells = (
             r["domain"],
             f"n{r['trajectories']} k{r['subsample']}",
-            name,
+            f"{r['algorithm']}*" if r["privileged"] else r["algorithm"],
             str(r["step"]),
-            f"{r['median']:.3f} [{r['q25']:.3f}, {r['q75']:.3f}]",
+            f"{r['median']:.2f} [{r['q25']:.2f}, {r['q75']:.2f}]",
             str(r["seeds"]),
             f"{r['return']:.1f}",
         )
+        table.add_row(*map(Text, cells))  # Text: brackets and algorithm names are not rich markup
     return table
