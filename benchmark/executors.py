@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import threading
 import time
 import traceback
 from collections.abc import Iterator
@@ -39,8 +40,16 @@ def run_serial(jobs: list[Job], dataset_root: Path | None = None) -> Iterator[Jo
         yield execute(job, dataset_root)
 
 
-def _init_worker() -> None:
+def _init_worker(driver_pid: int) -> None:
     os.environ.update(ONE_THREAD)
+    threading.Thread(target=_exit_when_orphaned, args=(driver_pid,), daemon=True).start()
+
+
+def _exit_when_orphaned(driver_pid: int) -> None:
+    """A worker whose driver died (kill -9) would wait for work forever; its job is lost anyway, so it exits."""
+    while os.getppid() == driver_pid:
+        time.sleep(1.0)
+    os._exit(1)
 
 
 def run_process(jobs: list[Job], workers: int, dataset_root: Path | None = None) -> Iterator[JobOutcome]:
@@ -49,7 +58,7 @@ def run_process(jobs: list[Job], workers: int, dataset_root: Path | None = None)
     saved = {k: os.environ.get(k) for k in ONE_THREAD}
     os.environ.update(ONE_THREAD)
     context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_init_worker)
+    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_init_worker, initargs=(os.getpid(),))
     try:
         futures = {pool.submit(execute, job, dataset_root): job for job in jobs}
         for future in as_completed(futures):

@@ -146,41 +146,58 @@ def expert_policy(dataset: Dataset, domain: Domain) -> Policy:
     return sb3_policy(domain, expert["algorithm"], expert["hyperparameters"], dataset.policy_weights())
 
 
+def make_expert(domain: Domain, steps: int | None = None, verbose: int = 0) -> tuple[Policy, dict[str, Any], dict]:
+    """The domain's expert: its heuristic, or an SB3 learner trained by its recipe. Returns the policy, its
+    description for the manifest, and its weights (empty for a heuristic)."""
+    if domain.name in HEURISTICS:
+        policy, description = HEURISTICS[domain.name]
+        return policy, {"kind": "heuristic", "description": description}, {}
+    recipe = TRAINED_EXPERTS.get(domain.name, {"steps": 200_000, "hyperparameters": {}})
+    train_steps = steps or recipe["steps"]
+    algorithm, hyperparameters = recipe.get("algorithm", "PPO"), recipe["hyperparameters"]
+    weights = train_expert(domain, recipe, train_steps, verbose=verbose)
+    expert = {
+        "kind": "sb3",
+        "algorithm": algorithm,
+        "policy": "MlpPolicy",
+        "hyperparameters": hyperparameters,
+        "n_envs": recipe.get("n_envs", 1),
+        "normalize": bool(recipe.get("normalize")),
+        "train_steps": train_steps,
+        "train_seed": 0,
+        "policy_file": "policy.npz",
+    }
+    return sb3_policy(domain, algorithm, hyperparameters, weights), expert, weights
+
+
 def build_dataset(
     name: str, root: Path, steps: int | None = None, horizon: int | None = None, verbose: int = 0
 ) -> dict[str, Any]:
-    """Make the expert of domain `name`, record its trajectories and references, and write `root/<name>/`.
+    """`bench datasets build`: make the expert of domain `name` and record its dataset in `root/<name>/`."""
+    started = time.time()
+    domain = get_domain(name, horizon)
+    policy, expert, weights = make_expert(domain, steps, verbose)
+    command = f"bench datasets build {name}" + (f" --horizon {horizon}" if not domain.builtin else "")
+    return record_dataset(
+        domain, policy, expert, root / name, weights, command + (f" --steps {steps}" if steps else ""), started
+    )
 
-    Returns the manifest. Files are written next to each other, then the manifest last, so that a manifest always
-    describes complete files.
-    """
+
+def record_dataset(
+    domain: Domain,
+    policy: Policy,
+    expert: dict[str, Any],
+    out: Path,
+    weights: dict[str, np.ndarray] | None = None,
+    command: str = "",
+    started: float | None = None,
+) -> dict[str, Any]:
+    """Record the expert's trajectories and the random and expert references; write the files, then the manifest
+    (last, so that a manifest always describes complete files). Returns the manifest."""
     from benchmark.provenance import package_versions
 
-    domain = get_domain(name, horizon)
-    out = root / name
+    started = started or time.time()
     out.mkdir(parents=True, exist_ok=True)
-    started = time.time()
-    weights: dict[str, np.ndarray] = {}
-    if name in HEURISTICS:
-        policy, description = HEURISTICS[name]
-        expert: dict[str, Any] = {"kind": "heuristic", "description": description}
-    else:
-        recipe = TRAINED_EXPERTS.get(name, {"steps": 200_000, "hyperparameters": {}})
-        train_steps = steps or recipe["steps"]
-        algorithm, hyperparameters = recipe.get("algorithm", "PPO"), recipe["hyperparameters"]
-        weights = train_expert(domain, recipe, train_steps, verbose=verbose)
-        policy = sb3_policy(domain, algorithm, hyperparameters, weights)
-        expert = {
-            "kind": "sb3",
-            "algorithm": algorithm,
-            "policy": "MlpPolicy",
-            "hyperparameters": hyperparameters,
-            "n_envs": recipe.get("n_envs", 1),
-            "normalize": bool(recipe.get("normalize")),
-            "train_steps": train_steps,
-            "train_seed": 0,
-            "policy_file": "policy.npz",
-        }
     demos = rollout(domain, policy, TRAJECTORY_SEEDS)
     expert_returns = rollout(domain, policy, REFERENCE_SEEDS)["rewards"].sum(axis=1)
     random_returns = rollout(domain, random_policy(domain.make().action_space, 0), REFERENCE_SEEDS)["rewards"].sum(1)
@@ -194,7 +211,7 @@ def build_dataset(
         written["policy.npz"] = file_sha256(out / "policy.npz")
     env = domain.make()
     manifest = {
-        "domain": name,
+        "domain": domain.name,
         "env_id": domain.env_id,
         "horizon": domain.horizon,
         "observation_space": str(env.observation_space),
@@ -211,9 +228,7 @@ def build_dataset(
             "reset_seeds": f"{REFERENCE_SEEDS.start}..{REFERENCE_SEEDS.stop - 1}",
         },
         "files": written,
-        "command": f"bench datasets build {name}"
-        + (f" --horizon {horizon}" if not domain.builtin else "")
-        + (f" --steps {steps}" if steps else ""),
+        "command": command,
         "build_seconds": round(time.time() - started, 1),
         "versions": package_versions(),
     }

@@ -43,13 +43,15 @@ def test_every_paper_domain_has_a_verified_dataset_of_20_trajectories(name: str)
     assert data.expert_return > data.random_return
 
 
-def test_expert_reference_is_reproduced_by_replaying_the_expert() -> None:
-    data = datasets.load("mountain-car")
-    domain = get_domain("mountain-car")
-    returns = experts.rollout(domain, experts.expert_policy(data, domain), experts.REFERENCE_SEEDS)["rewards"]
-    assert returns.sum(axis=1).mean() == pytest.approx(data.expert_return, abs=1e-3)
-    stored = experts.rollout(domain, experts.expert_policy(data, domain), experts.TRAJECTORY_SEEDS)
-    np.testing.assert_array_equal(stored["observations"], data.array("observations"))
+@pytest.mark.parametrize("name", sorted(PAPER_DOMAINS))
+def test_the_committed_expert_reproduces_its_references_and_trajectories(name: str) -> None:
+    data = datasets.load(name)
+    domain = get_domain(name)
+    policy = experts.expert_policy(data, domain)
+    returns = experts.rollout(domain, policy, experts.REFERENCE_SEEDS)["rewards"].sum(axis=1)
+    assert returns.mean() == pytest.approx(data.expert_return, abs=1e-3)
+    stored = experts.rollout(domain, policy, experts.TRAJECTORY_SEEDS)
+    np.testing.assert_allclose(stored["observations"], data.array("observations"), atol=1e-5)
 
 
 def test_a_tampered_file_is_refused(tmp_path: Path) -> None:

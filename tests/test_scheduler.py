@@ -10,6 +10,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
+import pytest
 from rich.console import Console
 
 from benchmark.cli import main
@@ -39,19 +40,39 @@ def bench(*args: str) -> subprocess.Popen:
     )
 
 
-def test_kill_9_then_rerun_completes_without_duplicate_or_lost_rows(tmp_path: Path) -> None:
+def children(pid: int) -> set[int]:
+    found = set()
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        found |= {int(c) for c in (task / "children").read_text().split()}
+    return found
+
+
+def alive(pid: int) -> bool:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().split()[2] != "Z"
+    except FileNotFoundError:
+        return False
+
+
+@pytest.mark.parametrize("executor", ["serial", "process"])
+def test_kill_9_then_rerun_completes_without_duplicate_or_lost_rows(tmp_path: Path, executor: str) -> None:
     suite, results = tmp_path / "suite.yaml", tmp_path / "results"
     suite.write_text(SUITE)
-    first = bench("run", str(suite), "--results", str(results), "--executor", "serial")
+    first = bench("run", str(suite), "--results", str(results), "--executor", executor)
     deadline = time.time() + 120
     while not list((results / "_jobs").glob("*.parquet")) and time.time() < deadline:
         time.sleep(0.05)
+    workers = children(first.pid)
     os.kill(first.pid, signal.SIGKILL)
     first.wait()
     finished_before = len(list((results / "_jobs").glob("*.parquet")))
     assert 1 <= finished_before < 6
+    deadline = time.time() + 10
+    while any(alive(w) for w in workers) and time.time() < deadline:
+        time.sleep(0.1)
+    assert not any(alive(w) for w in workers), "orphaned workers outlived the killed driver"
 
-    second = bench("run", str(suite), "--results", str(results), "--executor", "serial")
+    second = bench("run", str(suite), "--results", str(results), "--executor", executor)
     output = second.communicate(timeout=300)[0]
     assert second.returncode == 0, output
     assert f"{finished_before} already done" in output
