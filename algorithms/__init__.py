@@ -8,4 +8,5 @@ BUILTIN: dict[str, str] = {
     "random": "algorithms.references",
     "expert": "algorithms.references",
     "rl": "algorithms.references",
+    "cbirl": "algorithms.cbirl",
 }

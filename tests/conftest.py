@@ -4,9 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
+from benchmark.domains import get_domain
+from benchmark.experts import record_dataset
 from benchmark.protocol import Algorithm
 from benchmark.registry import register
 
@@ -70,3 +73,41 @@ algorithms:
   test-greedy: {}
 """,
     )
+
+
+class ChainWalk(gym.Env):
+    """A 10-cell corridor: start in cell 0, actions left/right, -1 per step until the last cell ends the episode.
+
+    A tiny state-reaching task for learning tests: the expert walks right (return -9 over a horizon of 30), a random
+    walk rarely arrives in time.
+    """
+
+    cells = 10
+    observation_space = gym.spaces.Box(0.0, 1.0, (1,), np.float32)
+    action_space = gym.spaces.Discrete(2)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        self.cell = 0
+        return self._obs(), {}
+
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict]:
+        self.cell = min(max(self.cell + (1 if action == 1 else -1), 0), self.cells - 1)
+        return self._obs(), -1.0, self.cell == self.cells - 1, False, {}
+
+    def _obs(self) -> np.ndarray:
+        return np.array([self.cell / (self.cells - 1)], dtype=np.float32)
+
+
+gym.register("BenchChain-v0", entry_point=ChainWalk)
+CHAIN_HORIZON = 30
+
+
+@pytest.fixture(scope="session")
+def chain_datasets(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A datasets folder holding a BenchChain-v0 dataset (horizon 30) recorded from the always-right expert."""
+    root = tmp_path_factory.mktemp("datasets")
+    domain = get_domain("BenchChain-v0", CHAIN_HORIZON)
+    expert = {"kind": "heuristic", "description": "always right"}
+    record_dataset(domain, lambda obs: np.ones(len(obs), dtype=np.int64), expert, root / "BenchChain-v0")
+    return root

@@ -1,0 +1,154 @@
+"""CB-IRL: Case-Based Inverse Reinforcement Learning using temporal coherence (Nüßlein et al.), Algorithm 1.
+
+    C <- the demonstrations (observations only, every k-th state)       CaseBaseReward
+    pretrain E on expert pairs                                          CBIRL.__init__
+    for every episode:
+        r_pre <- Reward(s)
+        for every step:  a <- pi(s);  s' <- env(a)
+            r_post <- Reward(s');  r <- r_post - alpha * r_pre;  r_pre <- r_post
+            the policy learns from (s, a, r, s')                        CaseBaseRewardEnv.step_wait + the SB3 learner
+        add the episode to the replay buffer; train E (window_frame, nu)  CaseBaseRewardEnv._end_episode
+
+Rewards are written into the learner's rollout or replay buffer when collected and not recomputed after E changes,
+as in the authors' code (ORIGINAL-CODE-FACTS 1.5).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from typing import Any, Literal
+
+import numpy as np
+import torch
+from pydantic import Field
+from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
+
+from algorithms.cbirl.equality_net import EqualityNet, sample_pairs, train_epochs
+from algorithms.cbirl.reward import CaseBaseReward, trim_frozen_tail
+from algorithms.sb3 import LearnerParams, make_learner, make_vec_env
+from benchmark.protocol import Algorithm, TrainingContext
+from benchmark.registry import register
+
+
+class CBIRLParams(LearnerParams):
+    """CB-IRL's hyperparameters; paper names where the paper has them. Defaults: the authors' MountainCar values."""
+
+    tau: float = Field(0.01, ge=0, le=1)
+    """Similarity threshold: a case counts as similar when E exceeds it (paper: tau)."""
+    mu: float = -0.1
+    """Reward when no case is similar (paper: mu, the penalty)."""
+    alpha: float = Field(0.0, ge=0, le=1)
+    """Step reward r_post - alpha * r_pre: 0 rewards absolute progress, 1 its increase (paper: alpha)."""
+    window_frame: int = Field(20, ge=1)
+    """Agent states fewer than this many steps apart are positives for E (paper: windowFrame)."""
+    nu: int = Field(0, ge=0)
+    """Agent-vs-expert negative pairs per training call (paper: nu)."""
+    expert_window: int | None = Field(None, ge=1)
+    """Positive window within the case base, in case-base states; default window_frame // subsample, at least 1."""
+    buffer_trajectories: int = Field(100, ge=2)
+    """Agent trajectories kept in E's replay buffer."""
+    hidden_size: int = Field(256, ge=1)
+    """Width of E's two hidden layers."""
+    equality_lr: float = Field(3e-3, gt=0)
+    """Adam learning rate of E."""
+    loss: Literal["mse", "bce"] = "mse"
+    """E's loss: MSE on the sigmoid output against 0/1 (the authors') or binary cross-entropy."""
+    batch_size: int = Field(50, ge=1)
+    """E's minibatch size."""
+    epochs: int = Field(1, ge=1)
+    """Epochs over each freshly drawn pair set, after every agent episode."""
+    pretrain_epochs: int = Field(100, ge=0)
+    """Epochs over one expert-only pair set before the first episode."""
+    reward_every: int = Field(1, ge=1)
+    """Recompute Reward(s') every k-th step of an episode and hold it in between (the paper's speed-up, Section 6)."""
+
+
+class CaseBaseRewardEnv(VecEnvWrapper):
+    """Puts CB-IRL's reward in place of the env's (hidden) one and trains E after every finished agent episode."""
+
+    def __init__(self, venv: VecEnv, algorithm: CBIRL) -> None:
+        super().__init__(venv)
+        self.algorithm = algorithm
+        self.params = algorithm.params
+        self.episodes: list[list[np.ndarray]] = [[] for _ in range(venv.num_envs)]
+        self.progress = np.zeros(venv.num_envs, dtype=np.float32)  # r_pre: Reward of each env's current state
+        self.t = np.zeros(venv.num_envs, dtype=np.int64)
+
+    def reset(self) -> np.ndarray:
+        obs = self.venv.reset()
+        self.episodes = [[o.copy()] for o in obs]
+        self.progress = self.algorithm.reward(obs)
+        self.t[:] = 0
+        return obs
+
+    def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        obs, _, dones, infos = self.venv.step_wait()
+        # A finished env's obs is already the next episode's first; Reward(s') needs the state the step reached.
+        reached = obs.copy()
+        for i in np.flatnonzero(dones):
+            reached[i] = infos[i]["terminal_observation"]
+        self.t += 1
+        due = self.t % self.params.reward_every == 0
+        post = self.progress.copy()
+        if due.any():
+            post[due] = self.algorithm.reward(reached[due])
+        rewards = post - self.params.alpha * self.progress
+        self.progress = post
+        for i, state in enumerate(reached):
+            self.episodes[i].append(state.copy())
+        finished = np.flatnonzero(dones)
+        for i in finished:
+            self.algorithm.add_episode(np.stack(self.episodes[i]))
+            self.episodes[i] = [obs[i].copy()]
+            self.t[i] = 0
+        if len(finished):
+            self.progress[finished] = self.algorithm.reward(obs[finished])
+        return obs, rewards.astype(np.float32), dones, infos
+
+
+@register("cbirl")
+class CBIRL(Algorithm):
+    """Case-Based IRL: reward = position of the most similar expert state, by a temporal-coherence Equality Net."""
+
+    Params = CBIRLParams
+    params: CBIRLParams
+
+    def __init__(self, context: TrainingContext) -> None:
+        super().__init__(context)
+        p = self.params
+        demos = context.demonstrations
+        self.cases = [trim_frozen_tail(trajectory) for trajectory in demos.observations]
+        self.expert_window = p.expert_window or max(1, p.window_frame // demos.subsample)
+        self.rng = np.random.default_rng(context.seed)
+        self.generator = torch.Generator().manual_seed(context.seed)
+        self.net = EqualityNet(self.cases[0].shape[-1], p.hidden_size)
+        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=p.equality_lr)
+        self.buffer: deque[np.ndarray] = deque(maxlen=p.buffer_trajectories)
+        self.case_reward = CaseBaseReward(self.cases, p.tau, p.mu)
+        self._train_equality_net(p.pretrain_epochs)
+        self.case_reward.refresh(self.net)
+        env = CaseBaseRewardEnv(make_vec_env(context.make_env, p.n_envs), self)
+        self.model = make_learner(p, env, context.seed)
+
+    def reward(self, observations: np.ndarray) -> np.ndarray:
+        return self.case_reward(observations)
+
+    def add_episode(self, states: np.ndarray) -> None:
+        """An agent trajectory (horizon+1 x obs_dim) enters the buffer, then E trains on a fresh pair set."""
+        self.buffer.append(states)
+        self._train_equality_net(self.params.epochs)
+
+    def _train_equality_net(self, epochs: int) -> None:
+        if epochs == 0:
+            return
+        p = self.params
+        agent = np.stack(self.buffer) if len(self.buffer) >= 2 else None
+        pairs = sample_pairs(self.rng, agent, self.cases, p.window_frame, self.expert_window, p.nu)
+        train_epochs(self.net, self.optimizer, pairs, epochs, p.batch_size, p.loss, self.generator)
+        self.case_reward.refresh(self.net)
+
+    def learn(self) -> None:
+        self.model.learn(total_timesteps=self.context.budget)
+
+    def predict(self, observations: np.ndarray) -> np.ndarray:
+        return self.model.predict(observations, deterministic=True)[0]

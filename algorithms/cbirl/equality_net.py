@@ -1,0 +1,148 @@
+"""The Equality Net E(s1, s2) in [0, 1] and its training by temporal coherence (paper, Section 4, Figure 3).
+
+E says whether two states can occur within `window_frame` steps of each other in one trajectory. It is trained by
+supervised learning on pairs drawn afresh for every call (ORIGINAL-CODE-FACTS 1.4):
+
+- agent positives: two states of one agent trajectory at most `window_frame - 1` steps apart, both orders (target 1);
+- agent negatives: states of two different agent trajectories (target 0);
+- `nu` agent-vs-expert negatives: an agent state paired with a case-base state (target 0);
+- expert positives and negatives within each case-base trajectory, at the window scaled by the subsampling rate:
+  closer than `expert_window` states is positive, at least `expert_window` apart is negative.
+
+Agent pairs are drawn only once the buffer holds two trajectories, as in the authors' code.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import nn
+
+
+class EqualityNet(nn.Module):
+    """MLP on concat(s1, s2): Linear(2d, h), ReLU, Linear(h, h), ReLU, Linear(h, 1), sigmoid.
+
+    The first layer is one Linear on the concatenation, exactly the authors' network, but `case_features` and
+    `similarity_to_cases` use its two halves separately: W1 [s; e] + b1 = W1_s s + (W1_e e + b1), so the expert half
+    is computed once per update for the whole case base instead of once per env step.
+    """
+
+    def __init__(self, obs_dim: int, hidden_size: int = 256) -> None:
+        super().__init__()
+        self.obs_dim = obs_dim
+        self.first = nn.Linear(2 * obs_dim, hidden_size)
+        self.rest = nn.Sequential(nn.ReLU(), nn.Linear(hidden_size, hidden_size), nn.ReLU(), nn.Linear(hidden_size, 1))
+
+    def logits(self, s1: torch.Tensor, s2: torch.Tensor) -> torch.Tensor:
+        """Pairs, batch x obs_dim each -> logits, batch."""
+        return self.rest(self.first(torch.cat([s1, s2], dim=-1))).squeeze(-1)
+
+    def forward(self, s1: torch.Tensor, s2: torch.Tensor) -> torch.Tensor:
+        return torch.sigmoid(self.logits(s1, s2))
+
+    def case_features(self, cases: torch.Tensor) -> torch.Tensor:
+        """The expert half of the first layer, W1_e e + b1: cases x obs_dim -> cases x hidden."""
+        return cases @ self.first.weight[:, self.obs_dim :].T + self.first.bias
+
+    def similarity_to_cases(self, observations: torch.Tensor, case_features: torch.Tensor) -> torch.Tensor:
+        """E(o, e) for every observation and case: observations (envs x obs_dim) -> envs x cases."""
+        agent_half = observations @ self.first.weight[:, : self.obs_dim].T  # envs x hidden
+        hidden = agent_half[:, None, :] + case_features[None, :, :]  # envs x cases x hidden
+        return torch.sigmoid(self.rest(hidden).squeeze(-1))
+
+
+@dataclass(frozen=True)
+class PairCounts:
+    """How many pairs of each kind one training call draws (the authors' numbers)."""
+
+    agent_positives: int = 150  # 75 draws, both orders
+    agent_negatives: int = 150
+    expert_positives: int = 150
+    expert_negatives: int = 150
+
+
+def sample_pairs(
+    rng: np.random.Generator,
+    agent: np.ndarray | None,
+    cases: list[np.ndarray],
+    window_frame: int,
+    expert_window: int,
+    nu: int,
+    counts: PairCounts = PairCounts(),
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One training set: (s1, s2, target), pairs x obs_dim, pairs x obs_dim, pairs.
+
+    `agent` is trajectories x states x obs_dim (all agent episodes have the horizon's length), or None before the
+    first episode; `cases` are the case-base trajectories (states x obs_dim each, lengths may differ).
+    """
+    first, second, targets = [], [], []
+    case_states = np.concatenate(cases)
+
+    def add(s1: np.ndarray, s2: np.ndarray, target: float) -> None:
+        first.append(s1)
+        second.append(s2)
+        targets.append(np.full(len(s1), target, dtype=np.float32))
+
+    if agent is not None and len(agent) >= 2:
+        trajectories, length = agent.shape[:2]
+        n = counts.agent_positives // 2
+        t = rng.integers(trajectories, size=n)
+        offset = rng.integers(min(window_frame, length), size=n)
+        i = (rng.random(n) * (length - offset)).astype(np.int64)
+        add(agent[t, i], agent[t, i + offset], 1.0)
+        add(agent[t, i + offset], agent[t, i], 1.0)
+        n = counts.agent_negatives
+        t1 = rng.integers(trajectories, size=n)
+        t2 = (t1 + rng.integers(1, trajectories, size=n)) % trajectories  # always another trajectory
+        add(agent[t1, rng.integers(length, size=n)], agent[t2, rng.integers(length, size=n)], 0.0)
+        if nu:
+            agent_states = agent[rng.integers(trajectories, size=nu), rng.integers(length, size=nu)]
+            add(agent_states, case_states[rng.integers(len(case_states), size=nu)], 0.0)
+
+    lengths = np.array([len(c) for c in cases])
+    starts = np.cumsum(lengths) - lengths  # where each case trajectory begins in case_states
+    for target, count in ((1.0, counts.expert_positives), (0.0, counts.expert_negatives)):
+        draws = 4 * count  # drawn in excess: negatives are kept only when far enough apart
+        c = rng.integers(len(cases), size=draws)
+        i = (rng.random(draws) * lengths[c]).astype(np.int64)
+        if target == 1.0:
+            j = np.minimum(i + rng.integers(expert_window, size=draws), lengths[c] - 1)
+            keep = np.arange(count)
+        else:
+            j = (rng.random(draws) * lengths[c]).astype(np.int64)
+            keep = np.flatnonzero(np.abs(i - j) >= expert_window)[:count]
+        add(case_states[starts[c[keep]] + i[keep]], case_states[starts[c[keep]] + j[keep]], target)
+    return np.concatenate(first), np.concatenate(second), np.concatenate(targets)
+
+
+def train_epochs(
+    net: EqualityNet,
+    optimizer: torch.optim.Optimizer,
+    pairs: tuple[np.ndarray, np.ndarray, np.ndarray],
+    epochs: int,
+    batch_size: int,
+    loss: str,
+    generator: torch.Generator,
+) -> float:
+    """Supervised epochs over one pair set in shuffled minibatches; returns the mean loss of the last epoch.
+
+    `loss` is "mse" on the sigmoid output against 0/1 targets (the authors' choice) or "bce" on the logits.
+    """
+    s1, s2, target = (torch.from_numpy(np.ascontiguousarray(a, dtype=np.float32)) for a in pairs)
+    losses: list[float] = []
+    for _ in range(epochs):
+        losses = []
+        order = torch.randperm(len(target), generator=generator)
+        for batch in order.split(batch_size):
+            logits = net.logits(s1[batch], s2[batch])
+            if loss == "bce":
+                value = nn.functional.binary_cross_entropy_with_logits(logits, target[batch])
+            else:
+                value = nn.functional.mse_loss(torch.sigmoid(logits), target[batch])
+            optimizer.zero_grad()
+            value.backward()
+            optimizer.step()
+            losses.append(value.item())
+    return float(np.mean(losses))

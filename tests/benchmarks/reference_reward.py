@@ -1,0 +1,24 @@
+"""A literal implementation of Algorithm 1's Reward, kept as the reference that the batched reward must equal."""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+
+from algorithms.cbirl.equality_net import EqualityNet
+
+
+@torch.no_grad()
+def algorithm1_reward(
+    net: EqualityNet, observation: np.ndarray, cases: list[np.ndarray], tau: float, mu: float
+) -> float:
+    """mostSimilar <- mu; similarity <- tau; for every expert state e_j of every trajectory: if E(o, e_j) >
+    similarity then similarity <- E(o, e_j), mostSimilar <- j / len(trajectory). One network call per expert state."""
+    most_similar, similarity = mu, tau
+    o = torch.from_numpy(np.asarray(observation, dtype=np.float32))[None]
+    for trajectory in cases:
+        for j, expert_state in enumerate(trajectory):
+            value = float(net(o, torch.from_numpy(np.asarray(expert_state, dtype=np.float32))[None]))
+            if value > similarity:
+                similarity, most_similar = value, j / len(trajectory)
+    return most_similar

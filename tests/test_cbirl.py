@@ -1,0 +1,191 @@
+"""CB-IRL: the Equality Net, the reward's semantics, batched == Algorithm 1, determinism, and a learning test."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from types import SimpleNamespace
+
+import gymnasium as gym
+import numpy as np
+import pytest
+import torch
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from algorithms.cbirl.algorithm import CaseBaseRewardEnv
+from algorithms.cbirl.equality_net import EqualityNet, sample_pairs, train_epochs
+from algorithms.cbirl.reward import CaseBaseReward, trim_frozen_tail
+from benchmark.harness import run_job
+from benchmark.spec import load_suite
+from tests.benchmarks.reference_reward import algorithm1_reward
+
+
+def distance_net(sharpness: float = 10.0, offset: float = 5.0) -> EqualityNet:
+    """A hand-built 1-D Equality Net: E(s1, s2) = sigmoid(offset - sharpness * |s1 - s2|) exactly."""
+    net = EqualityNet(obs_dim=1, hidden_size=2)
+    with torch.no_grad():
+        net.first.weight.copy_(torch.tensor([[1.0, -1.0], [-1.0, 1.0]]))  # relu(s1 - s2), relu(s2 - s1)
+        net.first.bias.zero_()
+        net.rest[1].weight.copy_(torch.eye(2))
+        net.rest[1].bias.zero_()
+        net.rest[3].weight.fill_(-sharpness)
+        net.rest[3].bias.fill_(offset)
+    return net
+
+
+CASES = [np.array([[0.0], [1.0], [2.0], [3.0]], np.float32), np.array([[10.0], [11.0]], np.float32)]
+
+
+def reward_of(observations: list[float], tau: float = 0.01, mu: float = -0.1) -> list[float]:
+    reward = CaseBaseReward(CASES, tau, mu)
+    reward.refresh(distance_net())
+    return reward(np.array(observations, np.float32)[:, None]).tolist()
+
+
+def test_reward_is_the_normalised_position_of_the_most_similar_case_over_all_trajectories() -> None:
+    assert reward_of([2.0, 3.0, 10.0, 11.05]) == pytest.approx([2 / 4, 3 / 4, 0 / 2, 1 / 2])
+
+
+def test_reward_is_the_penalty_when_no_case_exceeds_tau() -> None:
+    assert reward_of([5.5, 2.0], mu=-0.25) == pytest.approx([-0.25, 0.5])  # 2.5 from every case: E ~ 1e-9
+    # at 0.4 from case 2, E = sigmoid(5 - 4) = 0.73: similar for tau 0.5, not for tau 0.8
+    assert reward_of([2.4], tau=0.5) == pytest.approx([0.5])
+    assert reward_of([2.4], tau=0.8) == pytest.approx([-0.1])
+
+
+class Walk(gym.Env):
+    """Observations 0, 1, 2, 3 ... one per step."""
+
+    observation_space = gym.spaces.Box(-100, 100, (1,), np.float32)
+    action_space = gym.spaces.Discrete(1)
+
+    def reset(self, *, seed=None, options=None):  # type: ignore[no-untyped-def]
+        self.t = 0
+        return np.array([0.0], np.float32), {}
+
+    def step(self, action):  # type: ignore[no-untyped-def]
+        self.t += 1
+        return np.array([float(self.t)], np.float32), 0.0, False, self.t == 4, {}
+
+
+def wrapper_rewards(alpha: float, reward_every: int = 1) -> list[float]:
+    case_reward = CaseBaseReward(CASES, tau=0.01, mu=-0.1)
+    case_reward.refresh(distance_net())
+    episodes: list[np.ndarray] = []
+    stub = SimpleNamespace(params=SimpleNamespace(alpha=alpha, reward_every=reward_every), reward=case_reward,
+                           add_episode=episodes.append)  # fmt: skip
+    env = CaseBaseRewardEnv(DummyVecEnv([Walk]), stub)  # type: ignore[arg-type]
+    env.reset()
+    rewards = [float(env.step(np.array([0]))[1][0]) for _ in range(4)]
+    assert len(episodes) == 1 and episodes[0][:, 0].tolist() == [0, 1, 2, 3, 4]  # the terminal state included
+    return rewards
+
+
+def test_step_reward_is_r_post_minus_alpha_r_pre() -> None:
+    progress = [1 / 4, 2 / 4, 3 / 4, -0.1]  # Reward of states 1, 2, 3, 4 (4 is 1 from every case: E ~ 0.007)
+    assert wrapper_rewards(alpha=0) == pytest.approx(progress)
+    assert wrapper_rewards(alpha=1) == pytest.approx(np.diff([0.0, *progress]).tolist())  # Reward(s_0) = 0
+    # reward_every 2: Reward is recomputed at steps 2 and 4 and held in between
+    assert wrapper_rewards(alpha=0, reward_every=2) == pytest.approx([0.0, 2 / 4, 2 / 4, -0.1])
+
+
+def test_trim_frozen_tail_drops_the_repeats_after_the_end() -> None:
+    trajectory = np.array([[0.0], [1.0], [2.0], [2.0], [2.0]])
+    assert trim_frozen_tail(trajectory)[:, 0].tolist() == [0.0, 1.0, 2.0]
+    assert len(trim_frozen_tail(trajectory[:2])) == 2
+
+
+@pytest.mark.parametrize(("cases", "envs"), [(10, 1), (100, 8), (1000, 8)])
+def test_batched_reward_equals_algorithm_1(cases: int, envs: int) -> None:
+    rng = np.random.default_rng(cases + envs)
+    torch.manual_seed(0)
+    net = EqualityNet(obs_dim=6, hidden_size=64)
+    case_base = [rng.normal(size=(cases // 2, 6)).astype(np.float32) for _ in range(2)]
+    observations = rng.normal(size=(envs, 6)).astype(np.float32)
+    with torch.no_grad():
+        maxima = np.sort(
+            [
+                float(net(torch.from_numpy(o).expand(cases, 6), torch.from_numpy(np.concatenate(case_base))).max())
+                for o in observations
+            ]
+        )
+    # a threshold between two observations' best similarities, so that some match and some get the penalty
+    tau = float(maxima[len(maxima) // 2 - 1 : len(maxima) // 2 + 1].mean()) if envs > 1 else float(maxima[0] - 1e-3)
+    batched = CaseBaseReward(case_base, tau=tau, mu=-0.1)
+    batched.refresh(net)
+    expected = [algorithm1_reward(net, o, case_base, tau, -0.1) for o in observations]
+    assert expected.count(-0.1) < envs  # at least one match
+    np.testing.assert_allclose(batched(observations), expected, atol=1e-6)
+
+
+def test_equality_net_learns_temporal_coherence_on_a_chain() -> None:
+    """Agent trajectories walk a line from random starts; after training, states a few steps apart are similar
+    (E > 0.5) and states far apart are not (E < 0.5)."""
+    rng = np.random.default_rng(0)
+    torch.manual_seed(0)
+    starts = rng.uniform(0, 1, size=(40, 1))
+    agent = (starts + np.arange(60)[None, :] * 0.05)[..., None].astype(np.float32)  # 40 trajectories x 60 steps
+    cases = [agent[0, ::5]]
+    net = EqualityNet(obs_dim=1, hidden_size=64)
+    optimizer = torch.optim.Adam(net.parameters(), lr=3e-3)
+    generator = torch.Generator().manual_seed(0)
+    for _ in range(300):
+        pairs = sample_pairs(rng, agent, cases, window_frame=5, expert_window=1, nu=0)
+        train_epochs(net, optimizer, pairs, 1, 50, "bce", generator)
+    t = rng.integers(0, 40, 200)
+    i = rng.integers(0, 40, 200)
+    with torch.no_grad():
+        near = net(torch.from_numpy(agent[t, i]), torch.from_numpy(agent[t, i + 2]))
+        far = net(torch.from_numpy(agent[t, i]), torch.from_numpy(agent[t, i + 20]))
+    assert float(near.mean()) > 0.5 and float(far.mean()) < 0.5
+    assert float((near > far).float().mean()) > 0.95
+
+
+def test_pairs_have_the_authors_counts_and_windows() -> None:
+    rng = np.random.default_rng(0)
+    agent = np.arange(3 * 50, dtype=np.float32).reshape(3, 50, 1)  # state value = 50 * trajectory + step
+    cases = [np.arange(12, dtype=np.float32)[:, None] + 1000]
+    s1, s2, target = sample_pairs(rng, agent, cases, window_frame=4, expert_window=2, nu=7)
+    assert len(target) == 150 + 150 + 7 + 150 + 150
+    agent_pos = (target == 1) & (s1[:, 0] < 1000)
+    assert np.all(np.abs(s1[agent_pos] - s2[agent_pos]) <= 3)  # same trajectory, fewer than 4 steps apart
+    agent_neg = (target == 0) & (s1[:, 0] < 1000) & (s2[:, 0] < 1000)
+    assert np.all(s1[agent_neg, 0] // 50 != s2[agent_neg, 0] // 50)  # two different trajectories
+    assert ((s1[:, 0] < 1000) & (s2[:, 0] >= 1000)).sum() == 7  # nu agent-vs-expert negatives
+    expert = s1[:, 0] >= 1000
+    gaps = np.abs(s1[expert, 0] - s2[expert, 0])
+    assert np.all(gaps[target[expert] == 1] < 2) and np.all(gaps[target[expert] == 0] >= 2)
+    assert len(sample_pairs(rng, None, cases, 4, 2, 7)[2]) == 300  # before two agent episodes: expert pairs only
+
+
+CHAIN_SUITE = """\
+name: chain
+seeds: [{seed}]
+evaluation: {{every: 2000, episodes: 5}}
+tasks:
+  - {{domain: BenchChain-v0, horizon: 30, budget: 6000, demonstrations: {{trajectories: 1, subsample: 3}}}}
+algorithms:
+  cbirl:
+    params: {{tau: 0.5, window_frame: 3, pretrain_epochs: 20, hidden_size: 64, equality_lr: 1.0e-3,
+             learner: PPO, hyperparameters: {{n_steps: 256, batch_size: 64, learning_rate: 1.0e-3}}}}
+"""
+
+
+def chain_job(tmp_path: Path, datasets: Path, seed: int = 0):  # type: ignore[no-untyped-def]
+    path = tmp_path / f"chain{seed}.yaml"
+    path.write_text(CHAIN_SUITE.format(seed=seed))
+    return load_suite(path, datasets).jobs[0]
+
+
+def test_cbirl_learns_to_walk_the_chain_from_three_observed_states(tmp_path: Path, chain_datasets: Path) -> None:
+    outcome = run_job(chain_job(tmp_path, chain_datasets), chain_datasets)
+    assert outcome.status == "done"
+    final = [r["scaled_return"] for r in outcome.rows if r["step"] == 6000]
+    assert np.median(final) >= 0.9, final
+
+
+def test_same_seed_same_rows(tmp_path: Path, chain_datasets: Path) -> None:
+    job = chain_job(tmp_path, chain_datasets, seed=1)
+    job = type(job)(job.suite, {**job.spec, "budget": 2000})
+    first, second = run_job(job, chain_datasets), run_job(job, chain_datasets)
+    strip = lambda rows: [(r["step"], r["episode"], r["return"]) for r in rows]  # noqa: E731
+    assert strip(first.rows) == strip(second.rows) and len(first.rows) == 5
