@@ -22,11 +22,9 @@ from torch import nn
 
 
 class EqualityNet(nn.Module):
-    """MLP on concat(s1, s2): Linear(2d, h), ReLU, Linear(h, h), ReLU, Linear(h, 1), sigmoid.
+    """MLP on concat(s1, s2): Linear(2d, h), ReLU, Linear(h, h), ReLU, Linear(h, 1), sigmoid (the authors' network).
 
-    The first layer is one Linear on the concatenation, exactly the authors' network, but `case_features` and
-    `similarity_to_cases` use its two halves separately: W1 [s; e] + b1 = W1_s s + (W1_e e + b1), so the expert half
-    is computed once per update for the whole case base instead of once per env step.
+    The reward does not call it: CaseBaseReward evaluates the same network with its first layer split in two.
     """
 
     def __init__(self, obs_dim: int, hidden_size: int = 256) -> None:
@@ -41,16 +39,6 @@ class EqualityNet(nn.Module):
 
     def forward(self, s1: torch.Tensor, s2: torch.Tensor) -> torch.Tensor:
         return torch.sigmoid(self.logits(s1, s2))
-
-    def case_features(self, cases: torch.Tensor) -> torch.Tensor:
-        """The expert half of the first layer, W1_e e + b1: cases x obs_dim -> cases x hidden."""
-        return cases @ self.first.weight[:, self.obs_dim :].T + self.first.bias
-
-    def similarity_to_cases(self, observations: torch.Tensor, case_features: torch.Tensor) -> torch.Tensor:
-        """E(o, e) for every observation and case: observations (envs x obs_dim) -> envs x cases."""
-        agent_half = observations @ self.first.weight[:, : self.obs_dim].T  # envs x hidden
-        hidden = agent_half[:, None, :] + case_features[None, :, :]  # envs x cases x hidden
-        return torch.sigmoid(self.rest(hidden).squeeze(-1))
 
 
 @dataclass(frozen=True)

@@ -22,3 +22,23 @@ def algorithm1_reward(
             if value > similarity:
                 similarity, most_similar = value, j / len(trajectory)
     return most_similar
+
+
+@torch.no_grad()
+def authors_reward(
+    net64: EqualityNet, observations: np.ndarray, cases: list[np.ndarray], tau: float, mu: float
+) -> list[float]:
+    """What the authors' code did (ORIGINAL-CODE-FACTS 1.5): per env, per trajectory, one float64 forward pass over
+    concat(o, e_i) for all its states; the globally best match wins. `net64` is the Equality Net in float64."""
+    rewards = []
+    for o in observations:
+        best, reward = -1.0, mu
+        for trajectory in cases:
+            states = torch.from_numpy(np.asarray(trajectory, dtype=np.float64))
+            agent = torch.from_numpy(np.asarray(o, dtype=np.float64)).expand(len(states), -1)
+            similarity = net64(agent, states)
+            j = int(similarity.argmax())
+            if float(similarity[j]) > best:
+                best, reward = float(similarity[j]), j / len(trajectory)
+        rewards.append(reward if best > tau else mu)
+    return rewards
