@@ -53,7 +53,9 @@ def test_reward_is_the_penalty_when_no_case_exceeds_tau() -> None:
 
 
 class Walk(gym.Env):
-    """Observations 0, 1, 2, 3 ... one per step."""
+    """Observations 0, 1, 2, 3, 4, one per step; with `freeze_at`, the walk stops there (a frozen end)."""
+
+    freeze_at = 100  # never
 
     observation_space = gym.spaces.Box(-100, 100, (1,), np.float32)
     action_space = gym.spaces.Discrete(1)
@@ -64,28 +66,44 @@ class Walk(gym.Env):
 
     def step(self, action):  # type: ignore[no-untyped-def]
         self.t += 1
-        return np.array([float(self.t)], np.float32), 0.0, False, self.t == 4, {}
+        return np.array([float(min(self.t, self.freeze_at))], np.float32), 0.0, False, self.t == 4, {}
 
 
-def wrapper_rewards(alpha: float, reward_every: int = 1) -> list[float]:
+def wrapper_rewards(alpha: float, reward_every: int = 1, freeze_at: int = 100) -> tuple[list[float], int]:
+    """Rewards of one 4-step Walk episode through CaseBaseRewardEnv, and how many states Reward evaluated."""
     case_reward = CaseBaseReward(CASES, tau=0.01, mu=-0.1)
     case_reward.refresh(distance_net())
+    evaluated: list[int] = []
     episodes: list[np.ndarray] = []
-    stub = SimpleNamespace(params=SimpleNamespace(alpha=alpha, reward_every=reward_every), reward=case_reward,
-                           add_episode=episodes.append)  # fmt: skip
-    env = CaseBaseRewardEnv(DummyVecEnv([Walk]), stub)  # type: ignore[arg-type]
+
+    def reward(observations: np.ndarray) -> np.ndarray:
+        evaluated.append(len(observations))
+        return case_reward(observations)
+
+    params = SimpleNamespace(alpha=alpha, reward_every=reward_every)
+    stub = SimpleNamespace(params=params, reward=reward, add_episode=episodes.append)
+    walk = Walk()
+    walk.freeze_at = freeze_at
+    env = CaseBaseRewardEnv(DummyVecEnv([lambda: walk]), stub)  # type: ignore[arg-type]
     env.reset()
     rewards = [float(env.step(np.array([0]))[1][0]) for _ in range(4)]
-    assert len(episodes) == 1 and episodes[0][:, 0].tolist() == [0, 1, 2, 3, 4]  # the terminal state included
-    return rewards
+    assert len(episodes) == 1 and len(episodes[0]) == 5  # the terminal state included
+    return rewards, sum(evaluated)
 
 
 def test_step_reward_is_r_post_minus_alpha_r_pre() -> None:
     progress = [1 / 4, 2 / 4, 3 / 4, -0.1]  # Reward of states 1, 2, 3, 4 (4 is 1 from every case: E ~ 0.007)
-    assert wrapper_rewards(alpha=0) == pytest.approx(progress)
-    assert wrapper_rewards(alpha=1) == pytest.approx(np.diff([0.0, *progress]).tolist())  # Reward(s_0) = 0
+    assert wrapper_rewards(alpha=0)[0] == pytest.approx(progress)
+    assert wrapper_rewards(alpha=1)[0] == pytest.approx(np.diff([0.0, *progress]).tolist())  # Reward(s_0) = 0
     # reward_every 2: Reward is recomputed at steps 2 and 4 and held in between
-    assert wrapper_rewards(alpha=0, reward_every=2) == pytest.approx([0.0, 2 / 4, 2 / 4, -0.1])
+    assert wrapper_rewards(alpha=0, reward_every=2)[0] == pytest.approx([0.0, 2 / 4, 2 / 4, -0.1])
+
+
+def test_a_repeated_state_keeps_its_reward_without_recomputation() -> None:
+    rewards, evaluated = wrapper_rewards(alpha=0, freeze_at=2)  # states 0, 1, 2, 2, 2
+    assert rewards == pytest.approx([1 / 4, 2 / 4, 2 / 4, 2 / 4])
+    assert evaluated == 1 + 2 + 1  # reset state, states 1 and 2, then the next episode's first state
+    assert wrapper_rewards(alpha=0)[1] == 1 + 4 + 1
 
 
 def test_trim_frozen_tail_drops_the_repeats_after_the_end() -> None:

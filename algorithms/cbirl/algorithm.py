@@ -72,38 +72,44 @@ class CaseBaseRewardEnv(VecEnvWrapper):
         self.params = algorithm.params
         self.episodes: list[list[np.ndarray]] = [[] for _ in range(venv.num_envs)]
         self.progress = np.zeros(venv.num_envs, dtype=np.float32)  # r_pre: Reward of each env's current state
+        self.last = np.zeros((venv.num_envs, *venv.observation_space.shape), dtype=np.float32)  # its state
         self.t = np.zeros(venv.num_envs, dtype=np.int64)
 
     def reset(self) -> np.ndarray:
         obs = self.venv.reset()
-        self.episodes = [[o.copy()] for o in obs]
-        self.progress = self.algorithm.reward(obs)
+        self.episodes = [[o] for o in obs]
+        self.progress, self.last[:] = self.algorithm.reward(obs), obs
         self.t[:] = 0
         return obs
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         obs, _, dones, infos = self.venv.step_wait()
+        finished = np.flatnonzero(dones)
         # A finished env's obs is already the next episode's first; Reward(s') needs the state the step reached.
-        reached = obs.copy()
-        for i in np.flatnonzero(dones):
+        reached = obs.copy() if len(finished) else obs
+        for i in finished:
             reached[i] = infos[i]["terminal_observation"]
         self.t += 1
-        due = self.t % self.params.reward_every == 0
+        # Reward is a function of the state and E, and E changes only between episodes: a state that repeats (the
+        # frozen end of an episode) keeps its reward without a recomputation.
+        due = (self.t % self.params.reward_every == 0) & (reached != self.last).any(axis=1)
         post = self.progress.copy()
         if due.any():
             post[due] = self.algorithm.reward(reached[due])
-        rewards = post - self.params.alpha * self.progress
+            self.last[due] = reached[due]
+        rewards = post - np.float32(self.params.alpha) * self.progress
         self.progress = post
-        for i, state in enumerate(reached):
-            self.episodes[i].append(state.copy())
-        finished = np.flatnonzero(dones)
+        for episode, state in zip(self.episodes, reached, strict=True):
+            episode.append(state)  # a row of this step's fresh array, never written again
         for i in finished:
             self.algorithm.add_episode(np.stack(self.episodes[i]))
-            self.episodes[i] = [obs[i].copy()]
+            self.episodes[i] = [obs[i]]
             self.t[i] = 0
         if len(finished):
+            self.last[:] = np.nan  # E has changed: no remembered reward is current any more
             self.progress[finished] = self.algorithm.reward(obs[finished])
-        return obs, rewards.astype(np.float32), dones, infos
+            self.last[finished] = obs[finished]
+        return obs, rewards, dones, infos
 
 
 @register("cbirl")
@@ -122,7 +128,7 @@ class CBIRL(Algorithm):
         self.rng = np.random.default_rng(context.seed)
         self.generator = torch.Generator().manual_seed(context.seed)
         self.net = EqualityNet(self.cases[0].shape[-1], p.hidden_size)
-        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=p.equality_lr)
+        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=p.equality_lr, foreach=True)
         self.buffer: deque[np.ndarray] = deque(maxlen=p.buffer_trajectories)
         self.case_reward = CaseBaseReward(self.cases, p.tau, p.mu)
         self._train_equality_net(p.pretrain_epochs)
