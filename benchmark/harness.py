@@ -99,7 +99,7 @@ def run_job(job: Job, dataset_root: Any = None) -> JobOutcome:
     started = time.time()
     spec = job.spec
     seed_everything(spec["seed"])
-    cls = registry.get(spec["algorithm"])
+    cls = registry.get(spec.get("plugin", spec["algorithm"]))
     domain = get_domain(spec["domain"], spec["horizon"])
     dataset = datasets.load(spec["domain"], dataset_root)
     if dataset.digest != spec["dataset_sha256"]:

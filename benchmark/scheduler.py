@@ -51,7 +51,7 @@ def run_suite(
         f"suite [bold]{suite.name}[/]: {len(jobs)} jobs, {len(jobs) - len(todo)} already done, "
         f"{len(todo)} to run with the {executor} executor -> {results}"
     )
-    privileged = {name: registry.get(name).privileged() for name in suite.spec.algorithms}
+    privileged = {name: registry.get(e.algorithm or name).privileged() for name, e in suite.spec.algorithms.items()}
     outcomes = run_serial(todo, dataset_root) if executor == "serial" else run_process(todo, workers, dataset_root)
     done = failed = 0
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())

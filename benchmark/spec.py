@@ -69,6 +69,8 @@ class TaskSpec(Strict):
 
 
 class AlgorithmSpec(Strict):
+    algorithm: str | None = None
+    """The registered algorithm, when the entry's name is a variant's label (e.g. `cbirl-bce: {algorithm: cbirl}`)."""
     params: dict[str, Any] = {}
     per_domain: dict[str, dict[str, Any]] = {}
     demonstrations: DemonstrationOverride = DemonstrationOverride()
@@ -262,11 +264,11 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Jo
     """Check what pydantic cannot (domains, datasets, algorithms, their params) and expand into jobs."""
     jobs: list[Job] = []
     algorithm_classes = {}
-    for name in spec.algorithms:
+    for name, entry in spec.algorithms.items():
         try:
-            algorithm_classes[name] = registry.get(name)
+            algorithm_classes[name] = registry.get(entry.algorithm or name)
         except registry.RegistryError as error:
-            problem(("algorithms", name), str(error))
+            problem(("algorithms", name, *(("algorithm",) if entry.algorithm else ())), str(error))
     domains_in_tasks = {task.domain for task in spec.tasks}
     for name, entry in spec.algorithms.items():
         for domain in entry.per_domain:
@@ -329,6 +331,7 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Jo
                     "demonstrations": demos,
                     "evaluation": spec.evaluation.model_dump(),
                     "algorithm": name,
+                    **({"plugin": entry.algorithm} if entry.algorithm else {}),  # a variant's registered name
                     "params": params,
                     "seed": seed,
                     "dataset_sha256": dataset.digest,

@@ -44,6 +44,15 @@ def test_valid_suite_expands_into_jobs(tmp_path: Path) -> None:
     assert len({j.id for j in suite.jobs}) == 4
 
 
+def test_an_algorithm_variant_runs_a_registered_algorithm_under_its_own_label(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(VALID.replace("  random: {}", "  rl-a2c: {algorithm: rl, params: {learner: A2C}}"))
+    variant = next(j for j in load_suite(path).jobs if j.spec["algorithm"] == "rl-a2c")
+    assert variant.spec["plugin"] == "rl" and variant.spec["params"]["learner"] == "A2C"
+    path.write_text(VALID.replace("  random: {}", "  mine: {algorithm: nothing-by-this-name}"))
+    assert any(":9: algorithms.mine.algorithm: unknown algorithm" in p for p in problems(tmp_path, path.read_text()))
+
+
 @pytest.mark.parametrize(
     ("old", "new", "line", "key", "words"),
     [

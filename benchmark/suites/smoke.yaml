@@ -7,6 +7,14 @@ tasks:
   - {domain: mountain-car, budget: 10000, demonstrations: {trajectories: 1, subsample: 10}}
   - {domain: acrobot, budget: 10000, demonstrations: {trajectories: 1, subsample: 10}}
 algorithms:
+  cbirl:  # the authors' acrobot values on both domains, with PPO
+    params:
+      tau: 0.5
+      window_frame: 10
+      nu: 5
+      equality_lr: 5.0e-4
+      learner: PPO
+      hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}
   random: {}
   expert: {}
   rl:
