@@ -84,32 +84,44 @@ class CaseBaseRewardEnv(VecEnvWrapper):
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         obs, _, dones, infos = self.venv.step_wait()
-        finished = np.flatnonzero(dones)
-        # A finished env's obs is already the next episode's first; Reward(s') needs the state the step reached.
-        reached = obs.copy() if len(finished) else obs
-        for i in finished:
-            reached[i] = infos[i]["terminal_observation"]
+        any_done = dones.any()
+        reached = obs  # the states the step reached: a finished env's obs is already its next episode's first
+        if any_done:
+            reached = obs.copy()
+            for i in np.flatnonzero(dones):
+                reached[i] = infos[i]["terminal_observation"]
         self.t += 1
-        # Reward is a function of the state and E, and E changes only between episodes: a state that repeats (the
-        # frozen end of an episode) keeps its reward without a recomputation.
-        due = (self.t % self.params.reward_every == 0) & (reached != self.last).any(axis=1)
-        post = self.progress.copy()
-        if due.any():
-            post[due] = self.algorithm.reward(reached[due])
-            self.last[due] = reached[due]
-        rewards = post - np.float32(self.params.alpha) * self.progress
+        # Reward depends only on the state and E, and E changes only between episodes: a repeated state (the frozen
+        # end of an episode) keeps its reward without a recomputation.
+        due = (reached != self.last).any(axis=1)
+        if self.params.reward_every > 1:
+            due &= self.t % self.params.reward_every == 0
+        if due.all():
+            post = self.algorithm.reward(reached)
+            self.last[:] = reached
+        else:
+            post = self.progress.copy()
+            if due.any():
+                post[due] = self.algorithm.reward(reached[due])
+                self.last[due] = reached[due]
+        rewards = post - self.params.alpha * self.progress if self.params.alpha else post
         self.progress = post
         for episode, state in zip(self.episodes, reached, strict=True):
             episode.append(state)  # a row of this step's fresh array, never written again
+        if any_done:
+            self._start_episodes(np.flatnonzero(dones), obs)
+        return obs, rewards, dones, infos
+
+    def _start_episodes(self, finished: np.ndarray, obs: np.ndarray) -> None:
+        """Hand the finished episodes to CB-IRL (which trains E on them) and begin the next ones."""
         for i in finished:
             self.algorithm.add_episode(np.stack(self.episodes[i]))
             self.episodes[i] = [obs[i]]
-            self.t[i] = 0
-        if len(finished):
-            self.last[:] = np.nan  # E has changed: no remembered reward is current any more
-            self.progress[finished] = self.algorithm.reward(obs[finished])
-            self.last[finished] = obs[finished]
-        return obs, rewards, dones, infos
+        self.t[finished] = 0
+        self.last[:] = np.nan  # E has changed: no remembered reward is current any more
+        self.progress = self.progress.copy()  # it may be the array just returned as this step's rewards
+        self.progress[finished] = self.algorithm.reward(obs[finished])
+        self.last[finished] = obs[finished]
 
 
 @register("cbirl")
@@ -128,7 +140,7 @@ class CBIRL(Algorithm):
         self.rng = np.random.default_rng(context.seed)
         self.generator = torch.Generator().manual_seed(context.seed)
         self.net = EqualityNet(self.cases[0].shape[-1], p.hidden_size)
-        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=p.equality_lr, foreach=True)
+        self.optimizer = torch.optim.Adam(self.net.parameters(), lr=p.equality_lr, fused=True)
         self.buffer: deque[np.ndarray] = deque(maxlen=p.buffer_trajectories)
         self.case_reward = CaseBaseReward(self.cases, p.tau, p.mu)
         self._train_equality_net(p.pretrain_epochs)
