@@ -6,6 +6,7 @@ from __future__ import annotations
 import contextlib
 import random
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,7 +27,7 @@ class StepCounter:
 
     budget: int
     checkpoints: list[int]
-    on_checkpoint: Any  # Callable[[int], None]
+    on_checkpoint: Callable[[int], None]
     used: int = 0
 
     def tick(self) -> None:

@@ -23,7 +23,7 @@ import torch
 from pydantic import Field
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
-from algorithms.cbirl.equality_net import EqualityNet, sample_pairs, train_epochs
+from algorithms.cbirl.equality_net import EqualityNet, PairCounts, sample_pairs, train_epochs
 from algorithms.cbirl.reward import CaseBaseReward, trim_frozen_tail
 from algorithms.sb3 import LearnerParams, make_learner, make_vec_env
 from benchmark.protocol import Algorithm, TrainingContext
@@ -55,6 +55,8 @@ class CBIRLParams(LearnerParams):
     """E's loss: MSE on the sigmoid output against 0/1 (the authors') or binary cross-entropy."""
     batch_size: int = Field(50, ge=1)
     """E's minibatch size."""
+    pairs_per_kind: int = Field(150, ge=2)
+    """Pairs of each kind (agent positive, agent negative, expert positive, expert negative) per training call."""
     epochs: int = Field(1, ge=1)
     """Epochs over each freshly drawn pair set, after every agent episode."""
     pretrain_epochs: int = Field(100, ge=0)
@@ -161,7 +163,8 @@ class CBIRL(Algorithm):
             return
         p = self.params
         agent = np.stack(self.buffer) if len(self.buffer) >= 2 else None
-        pairs = sample_pairs(self.rng, agent, self.cases, p.window_frame, self.expert_window, p.nu)
+        counts = PairCounts(*[p.pairs_per_kind] * 4)
+        pairs = sample_pairs(self.rng, agent, self.cases, p.window_frame, self.expert_window, p.nu, counts)
         train_epochs(self.net, self.optimizer, pairs, epochs, p.batch_size, p.loss, self.generator)
         self.case_reward.refresh(self.net)
 

@@ -1,6 +1,6 @@
-# CB-IRL ablations on the cbirl-paper-fast tasks: binary cross-entropy instead of the authors' MSE for the Equality
-# Net, and the reward recomputed only every 5th step (the paper's Section 6 speed-up). Compare with cbirl in
-# results/cbirl-paper-fast (the same tasks, seeds and values).
+# CB-IRL ablations on the cbirl-paper-fast tasks, against cbirl with the authors' values in the same run: binary
+# cross-entropy instead of the authors' MSE for the Equality Net, and the reward recomputed only every 5th step
+# (the paper's Section 6 speed-up).
 name: cbirl-ablations
 seeds: 3
 evaluation: {every: 10000, episodes: 20}
@@ -39,11 +39,14 @@ algorithms:
         equality_lr: 5.0e-4
         learner: PPO
         hyperparameters: &acrobot-ppo {n_steps: 256, gamma: 0.99, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}
-  cbirl-every5:
-    algorithm: cbirl
-    params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_every: 5}
-    per_domain:
+  cbirl:
+    params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100}
+    per_domain: &authors
       mountain-car: {tau: 0.01, alpha: 0, window_frame: 20, nu: 0, equality_lr: 3.0e-3, learner: DQN,
                      hyperparameters: *mountain-car-dqn}
       acrobot: {tau: 0.5, alpha: 0, window_frame: 10, nu: 5, equality_lr: 5.0e-4, learner: PPO,
                 hyperparameters: *acrobot-ppo}
+  cbirl-every5:
+    algorithm: cbirl
+    params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_every: 5}
+    per_domain: *authors
