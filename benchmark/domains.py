@@ -10,8 +10,10 @@ The four paper domains are built in. Any other gymnasium id is a domain too, onc
 from __future__ import annotations
 
 import json
+import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from functools import cache
 from importlib import resources
 from typing import Any
 
@@ -105,6 +107,19 @@ class HalfCheetahDiscrete(gym.Wrapper):
         return self._with_x(obs), float(reward), terminated, truncated, info
 
 
+@cache
+def _filter_mujoco_warnings() -> None:
+    """MuJoCo 4 prints a deprecation warning about gymnasium's HalfCheetah XML (`settotalmass`) on every env
+    construction, i.e. 20 times per evaluation; drop that one and pass any other as a Python warning."""
+    import mujoco
+
+    def warn(message: str) -> None:
+        if "settotalmass" not in message:
+            warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=2)
+
+    mujoco.set_mju_user_warning(warn)
+
+
 @dataclass(frozen=True)
 class Domain:
     """A named environment with a fixed horizon."""
@@ -118,6 +133,8 @@ class Domain:
 
     def make(self) -> gym.Env:
         """A new env: the gymnasium env, the domain's own wrapper, float32 observations, the fixed horizon."""
+        if "mujoco" in str(gym.spec(self.env_id).entry_point):
+            _filter_mujoco_warnings()
         env = gym.make(self.env_id, max_episode_steps=self.horizon)
         if self.wrap is not None:
             env = self.wrap(env)
