@@ -8,6 +8,7 @@ import random
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
@@ -93,7 +94,7 @@ class JobOutcome:
     eval_seconds: float = 0.0
 
 
-def run_job(job: Job, dataset_root: Any = None) -> JobOutcome:
+def run_job(job: Job, dataset_root: Path | None = None) -> JobOutcome:
     """Train one algorithm on one task for its budget, evaluating on schedule; rows are one per evaluation episode."""
     from benchmark import registry
 
