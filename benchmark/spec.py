@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import hashlib
 import json
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -260,7 +260,14 @@ def load_suite(name_or_path: str | Path, dataset_root: Path | None = None) -> Su
     return Suite(spec, path, tuple(jobs))
 
 
-def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Job]:
+def _demonstrations_loc(override: DemonstrationOverride, algorithm: str, task: int, key: str) -> Loc:
+    """The key to blame for a demonstrations value: the algorithm's override where it set one, else the task's."""
+    if getattr(override, key) is not None:
+        return ("algorithms", algorithm, "demonstrations", key)
+    return ("tasks", task, "demonstrations", key)
+
+
+def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Callable[[Loc, str], None]) -> list[Job]:
     """Check what pydantic cannot (domains, datasets, algorithms, their params) and expand into jobs."""
     jobs: list[Job] = []
     algorithm_classes = {}
@@ -302,15 +309,22 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Any) -> list[Jo
                 "trajectories": override.trajectories or task.demonstrations.trajectories,
                 "subsample": override.subsample or task.demonstrations.subsample,
             }
-            where = ("algorithms", name, "demonstrations") if override.trajectories else ("tasks", t, "demonstrations")
+
+            def where(key: str, override: DemonstrationOverride = override, name: str = name, t: int = t) -> Loc:
+                """The key to blame: the algorithm's override when it set this one, else the task's."""
+                overridden = getattr(override, key) is not None
+                return (
+                    ("algorithms", name, "demonstrations", key) if overridden else ("tasks", t, "demonstrations", key)
+                )
+
             if demos["trajectories"] > dataset.trajectories:
                 problem(
-                    (*where, "trajectories"),
+                    where("trajectories"),
                     f"{demos['trajectories']} trajectories asked, the dataset holds {dataset.trajectories}",
                 )
                 continue
             if demos["subsample"] > domain.horizon:
-                problem((*where, "subsample"), f"subsample {demos['subsample']} exceeds the horizon {domain.horizon}")
+                problem(where("subsample"), f"subsample {demos['subsample']} exceeds the horizon {domain.horizon}")
                 continue
             raw_params = {**entry.params, **entry.per_domain.get(task.domain, {})}
             try:

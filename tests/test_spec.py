@@ -68,6 +68,7 @@ def test_an_algorithm_variant_runs_a_registered_algorithm_under_its_own_label(tm
         ("{learner: DQN}", "{learner: DQN, gamma: 0.9}", 11, "algorithms.rl.params.gamma", "Extra inputs"),
         ("{n_envs: 2}", "{n_envs: two}", 12, "algorithms.rl.per_domain.mountain-car.n_envs", "integer"),
         ("name: check", "name: check\nname: again", 2, "name", "duplicate key"),
+        ("{subsample: 1}", "{subsample: 900}", 13, "algorithms.rl.demonstrations.subsample", "exceeds the horizon"),
     ],
 )
 def test_each_error_names_file_line_and_key(
