@@ -319,12 +319,15 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Callable[[Loc, 
 
             if demos["trajectories"] > dataset.trajectories:
                 problem(
-                    where("trajectories"),
+                    _demonstrations_loc(override, name, t, "trajectories"),
                     f"{demos['trajectories']} trajectories asked, the dataset holds {dataset.trajectories}",
                 )
                 continue
             if demos["subsample"] > domain.horizon:
-                problem(where("subsample"), f"subsample {demos['subsample']} exceeds the horizon {domain.horizon}")
+                problem(
+                    _demonstrations_loc(override, name, t, "subsample"),
+                    f"subsample {demos['subsample']} exceeds the horizon {domain.horizon}",
+                )
                 continue
             raw_params = {**entry.params, **entry.per_domain.get(task.domain, {})}
             try:
