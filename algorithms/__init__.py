@@ -9,4 +9,5 @@ BUILTIN: dict[str, str] = {
     "expert": "algorithms.references",
     "rl": "algorithms.references",
     "cbirl": "algorithms.cbirl",
+    "bc": "algorithms.bc",
 }

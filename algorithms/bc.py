@@ -1,0 +1,81 @@
+"""`bc`: behavioural cloning with the expert's real actions (Pomerleau 1991; Bain & Sammut 1995), on imitation's BC.
+
+A privileged reference: it sees expert actions, which the observation-only algorithms never get. With subsample k
+it clones the actions taken in the kept states 0, k, 2k, ... only, the action-level imitation that incomplete
+trajectories starve. It uses no env step; the harness evaluates the cloned policy at every checkpoint.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import numpy as np
+from pydantic import Field
+
+from benchmark.protocol import Algorithm, Capability, Params, TrainingContext
+from benchmark.registry import register
+
+
+class BCParams(Params):
+    updates: int = Field(3000, ge=1)
+    """Gradient steps of supervised learning (imitation's n_batches): epochs mean little on a few dozen states."""
+    batch_size: int = Field(32, ge=1)
+    """Minibatch size; capped at the number of demonstrated state-action pairs."""
+    learning_rate: float = Field(1e-3, gt=0)
+    """Adam learning rate."""
+    net_arch: list[int] = Field(default_factory=lambda: [32, 32])
+    """Hidden layers of the policy (imitation's default FeedForward32Policy is [32, 32])."""
+
+
+@register("bc")
+class BehaviouralCloning(Algorithm):
+    """Behavioural cloning on the expert's state-action pairs (privileged: uses expert actions)."""
+
+    Params = BCParams
+    params: BCParams
+    capabilities = frozenset({Capability.EXPERT_ACTIONS})
+
+    def __init__(self, context: TrainingContext) -> None:
+        from imitation.algorithms import bc
+        from imitation.data import types
+        from imitation.util.logger import HierarchicalLogger
+        from stable_baselines3.common.logger import Logger
+        from stable_baselines3.common.policies import ActorCriticPolicy
+
+        super().__init__(context)
+        demos = context.demonstrations
+        assert demos.actions is not None
+        with_actions = demos.actions.shape[1]  # the last kept state may have no action (the episode's end)
+        observations = demos.observations[:, :with_actions].reshape(-1, demos.observations.shape[-1])
+        actions = demos.actions.reshape(len(observations), *demos.actions.shape[2:])
+        policy = ActorCriticPolicy(
+            context.observation_space,
+            context.action_space,
+            lr_schedule=lambda _: self.params.learning_rate,
+            net_arch=self.params.net_arch,
+        )
+        self.trainer = bc.BC(
+            observation_space=context.observation_space,
+            action_space=context.action_space,
+            rng=np.random.default_rng(context.seed),
+            policy=policy,
+            demonstrations=types.Transitions(
+                obs=observations,
+                acts=actions,
+                infos=np.array([{}] * len(observations)),
+                next_obs=observations,  # imitation's data loader wants full transitions; BC reads obs and acts only
+                dones=np.zeros(len(observations), dtype=bool),
+            ),
+            batch_size=min(self.params.batch_size, len(observations)),
+            optimizer_kwargs={"lr": self.params.learning_rate},
+            device="cpu",
+            custom_logger=HierarchicalLogger(Logger(None, []), []),  # quiet, no files: the harness reports results
+        )
+
+    def learn(self) -> None:
+        with warnings.catch_warnings():  # imitation 1.0.1 logs float(loss) without detach(); harmless
+            warnings.filterwarnings("ignore", "Converting a tensor with requires_grad", UserWarning)
+            self.trainer.train(n_batches=self.params.updates, progress_bar=False, log_interval=10**9)
+
+    def predict(self, observations: np.ndarray) -> np.ndarray:
+        return self.trainer.policy.predict(observations, deterministic=True)[0]
