@@ -8,11 +8,11 @@ import sys
 from pathlib import Path
 
 from rich.console import Console
-from rich.table import Table
 from rich.text import Text
 
 from benchmark import datasets, registry, spec
 from benchmark.domains import PAPER_DOMAINS, DomainError
+from benchmark.scheduler import compact_table
 
 console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
 USER_ERRORS = (spec.SuiteError, datasets.DatasetError, DomainError, registry.RegistryError)
@@ -129,9 +129,8 @@ def cmd_validate(args: argparse.Namespace) -> int:
 
 def cmd_list(args: argparse.Namespace) -> int:
     if args.what in (None, "domains"):
-        table = Table(title="domains (any other gymnasium id works with a horizon)")
-        for column in ("name", "env", "horizon", "observation", "action", "dataset"):
-            table.add_column(column)
+        columns = ("name", "env", "horizon", "observation", "action", "dataset")
+        table = compact_table("domains (any other gymnasium id works with a horizon)", columns)
         have = set(datasets.available())
         for domain in PAPER_DOMAINS.values():
             env = domain.make()
@@ -145,16 +144,12 @@ def cmd_list(args: argparse.Namespace) -> int:
             )
         console.print(table)
     if args.what in (None, "algorithms"):
-        table = Table(title="algorithms")
-        for column in ("name", "from", "class", "privileged: uses", "summary"):
-            table.add_column(column)
+        table = compact_table("algorithms", ("name", "from", "class", "privileged: uses", "summary"))
         for info in registry.describe():
             table.add_row(info.name, info.origin, info.target, ", ".join(info.capabilities) or "-", info.summary)
         console.print(table)
     if args.what in (None, "suites"):
-        table = Table(title=f"built-in suites ({spec.BUILTIN_SUITES})")
-        table.add_column("name")
-        table.add_column("jobs")
+        table = compact_table(f"built-in suites ({spec.BUILTIN_SUITES})", ("name", "jobs"))
         for path in sorted(spec.BUILTIN_SUITES.glob("*.yaml")):
             try:
                 jobs = str(len(spec.load_suite(path).jobs))
@@ -167,7 +162,7 @@ def cmd_list(args: argparse.Namespace) -> int:
 
 def _space(space: object) -> str:
     shape = getattr(space, "shape", None)
-    return f"Box{shape} {space.dtype}" if type(space).__name__ == "Box" else str(space)  # type: ignore[attr-defined]
+    return f"Box{shape}" if type(space).__name__ == "Box" else str(space)
 
 
 def cmd_status(args: argparse.Namespace) -> int:
@@ -204,9 +199,8 @@ def cmd_datasets(args: argparse.Namespace) -> int:
         return 0
     domains = getattr(args, "domains", None) or datasets.available(args.root)
     if args.action == "list":
-        table = Table(title="expert datasets")
-        for column in ("domain", "trajectories", "horizon", "expert", "expert return", "random return"):
-            table.add_column(column)
+        columns = ("domain", "trajectories", "horizon", "expert", "expert return", "random return")
+        table = compact_table("expert datasets", columns, right=columns[1:3] + columns[4:])
         for name in domains:
             m = json.loads(((args.root or datasets.default_root()) / name / "manifest.json").read_text())
             expert = m["expert"]

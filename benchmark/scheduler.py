@@ -95,19 +95,19 @@ def final_scores(rows: pd.DataFrame) -> pd.DataFrame:
     ).reset_index()
 
 
+def compact_table(title: str, columns: tuple[str, ...], right: tuple[str, ...] = (), caption: str = "") -> Table:
+    """A table that fits an 80-column terminal: light rules, one space between columns."""
+    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False)
+    for column in columns:
+        table.add_column(Text(column), justify="right" if column in right else "left")
+    return table
+
+
 def score_table(rows: pd.DataFrame, title: str) -> Table:
     """The final-score table printed after a run; privileged references are marked with *."""
-    table = Table(
-        title=title,
-        caption="* privileged reference: uses more than observed expert states",
-        box=box.SIMPLE_HEAD,
-        padding=(0, 1, 0, 0),
-        pad_edge=False,
-    )
-    for column in ("domain", "demos", "algorithm", "step", "median [q25, q75]", "seeds", "return"):
-        table.add_column(
-            Text(column), no_wrap=True, justify="left" if column in ("domain", "demos", "algorithm") else "right"
-        )
+    columns = ("domain", "demos", "algorithm", "step", "median [q25, q75]", "seeds", "return")
+    caption = "* privileged reference: uses more than observed expert states"
+    table = compact_table(title, columns, right=columns[3:], caption=caption)
     for r in final_scores(rows).to_dict("records"):
         cells = (
             r["domain"],
