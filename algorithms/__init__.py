@@ -10,4 +10,5 @@ BUILTIN: dict[str, str] = {
     "rl": "algorithms.references",
     "cbirl": "algorithms.cbirl",
     "bc": "algorithms.bc",
+    "gaifo": "algorithms.gaifo",
 }

@@ -1,0 +1,155 @@
+"""`gaifo`: generative adversarial imitation from observation (Torabi, Warnell, Stone 2018), on imitation's GAIL.
+
+A discriminator D(s, s') on state transitions, never on actions (imitation's `BasicRewardNet` with use_action=False);
+the policy, any SB3 learner, is rewarded by imitation's GAIL reward -log(1 - D) for looking like the expert.
+
+Subsampled demonstrations (every k-th state) give expert pairs (s_t, s_t+k). The agent's pairs must have the same
+stride, never 1-step agent pairs against k-step expert pairs (the authors' half-cheetah run did that). So the
+training env's observation carries the state k steps back, [s_t, s_t-k] (s_0 repeated for t < k), and the
+discriminator reads only the next observation [s_t+1, s_t+1-k]: a k-step pair for the agent as for the expert. The
+policy's features extractor keeps only s_t, so the policy sees what every other algorithm sees.
+
+Rewards are written into the learner's buffers when collected (imitation's RewardVecEnvWrapper); with an off-policy
+learner they go stale as D changes, as in imitation itself.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from collections import deque
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch
+from pydantic import Field
+from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
+
+from algorithms.sb3 import LearnerParams, make_learner, make_vec_env
+from benchmark.protocol import Algorithm, TrainingContext
+from benchmark.registry import register
+
+
+class GAIfOParams(LearnerParams):
+    """GAIfO's parameters; the learner defaults to PPO."""
+
+    disc_hidden: list[int] = Field(default_factory=lambda: [256, 256])
+    """Hidden layers of the discriminator (the paper's tf2rl GAIfO: 256-256)."""
+    disc_lr: float = Field(1e-4, gt=0)
+    """Adam learning rate of the discriminator."""
+    disc_updates: int = Field(2, ge=1)
+    """Discriminator steps per round (imitation's n_disc_updates_per_round)."""
+    demo_batch_size: int = Field(64, ge=1)
+    """Expert transitions per discriminator step; capped at the number of expert transitions."""
+    placeholder_action: int = Field(0, ge=0)
+    """The valid dummy action imitation's Transitions require for expert samples; D never reads it."""
+
+
+class StridedObservation(gym.Wrapper):
+    """Observation [s_t, s_t-k]: the current state and the one k steps back (s_0 until t reaches k)."""
+
+    def __init__(self, env: gym.Env, stride: int) -> None:
+        super().__init__(env)
+        space = env.observation_space
+        assert isinstance(space, gym.spaces.Box)
+        self.observation_space = gym.spaces.Box(
+            np.concatenate([space.low, space.low]), np.concatenate([space.high, space.high]), dtype=space.dtype
+        )
+        self._history: deque[np.ndarray] = deque(maxlen=stride + 1)
+
+    def _observe(self, obs: np.ndarray) -> np.ndarray:
+        self._history.append(obs)
+        return np.concatenate([obs, self._history[0]])
+
+    def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict]:
+        obs, info = self.env.reset(**kwargs)
+        self._history.clear()
+        return self._observe(obs), info
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        return self._observe(obs), reward, terminated, truncated, info
+
+
+class CurrentState(BaseFeaturesExtractor):
+    """The policy's features: the first half of [s_t, s_t-k], i.e. only the current state."""
+
+    def __init__(self, observation_space: gym.spaces.Box) -> None:
+        self.obs_dim = observation_space.shape[0] // 2
+        super().__init__(observation_space, features_dim=self.obs_dim)
+
+    def forward(self, observations: torch.Tensor) -> torch.Tensor:
+        return observations[:, : self.obs_dim]
+
+
+@register("gaifo")
+class GAIfO(Algorithm):
+    """Generative adversarial imitation from observation: a discriminator on (s, s'), state transitions only."""
+
+    Params = GAIfOParams
+    params: GAIfOParams
+
+    def __init__(self, context: TrainingContext) -> None:
+        from imitation.algorithms.adversarial.gail import GAIL
+        from imitation.data import types
+        from imitation.rewards.reward_nets import BasicRewardNet
+        from imitation.util import logger
+
+        super().__init__(context)
+        p = self.params
+        self._log_dir = tempfile.TemporaryDirectory(prefix="bench-gaifo-")
+        demos = context.demonstrations
+        k = demos.subsample
+        venv = make_vec_env(lambda: StridedObservation(context.make_env(), k), p.n_envs)
+        # Expert pairs (s_t, s_t+k) as imitation's next_obs [s_t+k, s_t]; obs and acts are placeholders D never reads.
+        pairs = np.concatenate([demos.observations[:, 1:], demos.observations[:, :-1]], axis=-1)
+        pairs = pairs.reshape(-1, pairs.shape[-1]).astype(np.float32)
+        space = context.action_space
+        expert = types.Transitions(
+            obs=pairs,
+            acts=np.full((len(pairs), *space.shape), p.placeholder_action, dtype=space.dtype),
+            infos=np.array([{}] * len(pairs)),
+            next_obs=pairs,
+            dones=np.zeros(len(pairs), dtype=bool),
+        )
+        hyperparameters = {
+            **p.hyperparameters,
+            "policy_kwargs": {**p.hyperparameters.get("policy_kwargs", {}), "features_extractor_class": CurrentState},
+        }
+        self.learner = make_learner(p.model_copy(update={"hyperparameters": hyperparameters}), venv, context.seed)
+        reward_net = BasicRewardNet(
+            venv.observation_space,
+            venv.action_space,
+            use_state=False,
+            use_action=False,
+            use_next_state=True,
+            use_done=False,
+            hid_sizes=tuple(p.disc_hidden),
+        )
+        self.trainer = GAIL(
+            demonstrations=expert,
+            demo_batch_size=min(p.demo_batch_size, len(pairs)),
+            venv=venv,
+            gen_algo=self.learner,
+            reward_net=reward_net,
+            n_disc_updates_per_round=p.disc_updates,
+            disc_opt_kwargs={"lr": p.disc_lr},
+            # imitation's logger needs a folder even when it writes nothing: a private one, removed with the job
+            custom_logger=logger.configure(self._log_dir.name, format_strs=[]),
+        )
+
+    def learn(self) -> None:
+        """imitation's AdversarialTrainer.train, round by round, without its progress bar; the rounds go on until
+        the harness ends the budget (train() would stop at a whole number of rounds)."""
+        from imitation.util import networks
+
+        trainer = self.trainer
+        while True:
+            trainer.train_gen(trainer.gen_train_timesteps)
+            for _ in range(trainer.n_disc_updates_per_round):
+                with networks.training(trainer.reward_train):
+                    trainer.train_disc()
+
+    def predict(self, observations: np.ndarray) -> np.ndarray:
+        # The policy's extractor reads only the current state, so the history half may be anything: repeat s_t.
+        return self.learner.predict(np.concatenate([observations, observations], axis=-1), deterministic=True)[0]

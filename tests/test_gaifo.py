@@ -1,0 +1,72 @@
+"""`gaifo`: k-step agent pairs, no expert action reaching it, determinism, and learning on a tiny env."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+from algorithms.gaifo import StridedObservation
+from benchmark.harness import run_job
+from benchmark.spec import Job, load_suite
+
+
+class Counter(gym.Env):
+    """Observation t at step t."""
+
+    observation_space = gym.spaces.Box(0, 100, (1,), np.float32)
+    action_space = gym.spaces.Discrete(2)
+
+    def reset(self, *, seed=None, options=None):  # type: ignore[no-untyped-def]
+        self.t = 0
+        return np.array([0.0], np.float32), {}
+
+    def step(self, action):  # type: ignore[no-untyped-def]
+        self.t += 1
+        return np.array([float(self.t)], np.float32), 0.0, False, self.t == 6, {}
+
+
+def test_the_discriminator_sees_k_step_agent_pairs() -> None:
+    env = StridedObservation(Counter(), stride=3)
+    first, _ = env.reset()
+    observations = [first] + [env.step(0)[0] for _ in range(6)]
+    # [s_t, s_t-3], s_0 standing in until t reaches 3; imitation's next_obs is exactly this pair
+    assert [o.tolist() for o in observations] == [[0, 0], [1, 0], [2, 0], [3, 0], [4, 1], [5, 2], [6, 3]]
+
+
+SUITE = """\
+name: gaifo
+seeds: [0]
+evaluation: {{every: 256, episodes: 2}}
+tasks:
+  - {{domain: {domain}, budget: {budget}, {horizon}demonstrations: {{trajectories: 1, subsample: {k}}}}}
+algorithms:
+  gaifo: {{params: {{learner: PPO, hyperparameters: {{n_steps: 128, batch_size: 64, learning_rate: 1.0e-3}}}}}}
+"""
+
+
+def gaifo_job(tmp_path: Path, datasets: Path | None = None, **fields: object) -> Job:
+    values = {"domain": "mountain-car", "budget": 512, "horizon": "", "k": 10, **fields}
+    path = tmp_path / "suite.yaml"
+    path.write_text(SUITE.format(**values))
+    return load_suite(path, datasets).jobs[0]
+
+
+def test_expert_actions_never_reach_it_and_same_seed_same_rows(tmp_path: Path) -> None:
+    job = gaifo_job(tmp_path)
+    runs = []
+    for placeholder in (0, 2, 0):
+        spec = {**job.spec, "params": {**job.spec["params"], "placeholder_action": placeholder}}
+        outcome = run_job(Job(job.suite, spec))
+        assert outcome.status == "done"
+        runs.append([(r["step"], r["episode"], r["return"]) for r in outcome.rows])
+    assert runs[0] == runs[1] == runs[2]  # the placeholder changes nothing; a rerun changes nothing
+
+
+def test_gaifo_learns_to_walk_the_chain(tmp_path: Path, chain_datasets: Path) -> None:
+    job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=6144, horizon="horizon: 30, ", k=1)
+    job = Job(job.suite, {**job.spec, "evaluation": {"every": 6144, "episodes": 5}})
+    outcome = run_job(job, chain_datasets)
+    assert outcome.status == "done"
+    assert np.median([r["scaled_return"] for r in outcome.rows]) >= 0.9
