@@ -11,4 +11,5 @@ BUILTIN: dict[str, str] = {
     "cbirl": "algorithms.cbirl",
     "bc": "algorithms.bc",
     "gaifo": "algorithms.gaifo",
+    "gail": "algorithms.gail",
 }

@@ -30,6 +30,18 @@ from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
 
 
+def train_adversarially(trainer: Any) -> None:
+    """imitation's AdversarialTrainer.train, round by round, without its progress bar; the rounds go on until the
+    harness ends the budget (train() would stop at a whole number of rounds)."""
+    from imitation.util import networks
+
+    while True:
+        trainer.train_gen(trainer.gen_train_timesteps)
+        for _ in range(trainer.n_disc_updates_per_round):
+            with networks.training(trainer.reward_train):
+                trainer.train_disc()
+
+
 class GAIfOParams(LearnerParams):
     """GAIfO's parameters; the learner defaults to PPO."""
 
@@ -139,16 +151,7 @@ class GAIfO(Algorithm):
         )
 
     def learn(self) -> None:
-        """imitation's AdversarialTrainer.train, round by round, without its progress bar; the rounds go on until
-        the harness ends the budget (train() would stop at a whole number of rounds)."""
-        from imitation.util import networks
-
-        trainer = self.trainer
-        while True:
-            trainer.train_gen(trainer.gen_train_timesteps)
-            for _ in range(trainer.n_disc_updates_per_round):
-                with networks.training(trainer.reward_train):
-                    trainer.train_disc()
+        train_adversarially(self.trainer)
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         # The policy's extractor reads only the current state, so the history half may be anything: repeat s_t.

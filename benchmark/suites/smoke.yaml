@@ -18,6 +18,9 @@ algorithms:
   gaifo:  # every expert state, as the paper gave GAIfO
     demonstrations: {subsample: 1}
     params: {learner: PPO, n_envs: 4, hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}}
+  gail:
+    demonstrations: {subsample: 1}
+    params: {learner: PPO, n_envs: 4, hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}}
   bc: {}
   random: {}
   expert: {}
