@@ -39,6 +39,7 @@ def run_suite(
     console = console or Console(soft_wrap=True)
     store = Store(results)
     jobs = list(suite.jobs)
+    store.remove_partial_files()
     store.write_plan({job.id: job.label for job in jobs})
     moved = store.set_aside_superseded({job.id for job in jobs})
     if moved:

@@ -42,11 +42,13 @@ ROW_COLUMNS = {
     "wall_time": pa.float64(),
 }
 ROW_SCHEMA = pa.schema(list(ROW_COLUMNS.items()))
+TEMPORARY_PREFIX = ".tmp-"
 
 
 def _write_atomically(table: pa.Table, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".parquet")
+    # Not *.parquet: a file half-written when the driver is killed must never match a reader's glob.
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=TEMPORARY_PREFIX, suffix=".partial")
     os.close(fd)
     try:
         pq.write_table(table, tmp)
@@ -128,6 +130,13 @@ class Store:
             **provenance,
         }
         _write_atomically(pa.Table.from_pylist([record]), self.record_path(job.id))
+
+    def remove_partial_files(self) -> int:
+        """Delete temporary files a killed driver left behind; returns how many."""
+        partial = [*self.root.glob(f"{TEMPORARY_PREFIX}*"), *self.jobs_dir.glob(f"{TEMPORARY_PREFIX}*")]
+        for path in partial:
+            path.unlink(missing_ok=True)
+        return len(partial)
 
     def write_plan(self, labels: dict[str, str]) -> None:
         """Record the suite's job ids and labels, so that `bench status` can tell missing jobs."""

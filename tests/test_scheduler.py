@@ -79,7 +79,23 @@ def test_kill_9_then_rerun_completes_without_duplicate_or_lost_rows(tmp_path: Pa
     rows = pd.read_parquet(results)
     assert len(rows) == 6 * 2 * 2  # 6 jobs x 2 evaluations x 2 episodes
     assert not rows.duplicated(["job_id", "step", "episode"]).any()
-    assert not list(results.glob(".tmp-*"))  # no half-written file left in the read path
+    assert not list(results.rglob(".tmp-*"))  # no half-written file left behind
+
+
+def test_a_file_half_written_when_the_driver_died_is_ignored_and_removed(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(
+        SUITE.replace("seeds: 3", "seeds: 1").replace(
+            "  rl: {params: {learner: PPO, hyperparameters: {n_steps: 128, batch_size: 64}}}\n", ""
+        )
+    )
+    results = tmp_path / "out"
+    (results / "_jobs").mkdir(parents=True)
+    for folder in (results, results / "_jobs"):
+        (folder / ".tmp-killed.partial").write_bytes(b"PAR1 truncated")
+    summary = run_suite(load_suite(path), results, executor="serial", console=quiet())
+    assert summary.done == 1 and not list(results.rglob(".tmp-*"))
+    assert len(pd.read_parquet(results)) == 2 * 2
 
 
 def test_a_failing_job_is_recorded_and_the_others_finish(tmp_path: Path) -> None:
