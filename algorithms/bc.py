@@ -43,11 +43,7 @@ class BehaviouralCloning(Algorithm):
         from stable_baselines3.common.policies import ActorCriticPolicy
 
         super().__init__(context)
-        demos = context.demonstrations
-        assert demos.actions is not None
-        with_actions = demos.actions.shape[1]  # the last kept state may have no action (the episode's end)
-        observations = demos.observations[:, :with_actions].reshape(-1, demos.observations.shape[-1])
-        actions = demos.actions.reshape(len(observations), *demos.actions.shape[2:])
+        observations, actions = context.demonstrations.state_action_pairs()
         policy = ActorCriticPolicy(
             context.observation_space,
             context.action_space,

@@ -30,6 +30,26 @@ from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
 
 
+def make_gail(expert: Any, venv: Any, learner: Any, reward_net: Any, p: GAIfOParams) -> tuple[Any, Any]:
+    """imitation's GAIL trainer with our parameters, and the private folder its logger needs (it writes nothing
+    there, but asserts one exists); keep the folder with the trainer, it is removed when the job ends."""
+    from imitation.algorithms.adversarial.gail import GAIL
+    from imitation.util import logger
+
+    log_dir = tempfile.TemporaryDirectory(prefix="bench-adversarial-")
+    trainer = GAIL(
+        demonstrations=expert,
+        demo_batch_size=min(p.demo_batch_size, len(expert)),
+        venv=venv,
+        gen_algo=learner,
+        reward_net=reward_net,
+        n_disc_updates_per_round=p.disc_updates,
+        disc_opt_kwargs={"lr": p.disc_lr},
+        custom_logger=logger.configure(log_dir.name, format_strs=[]),
+    )
+    return trainer, log_dir
+
+
 def train_adversarially(trainer: Any) -> None:
     """imitation's AdversarialTrainer.train, round by round, without its progress bar; the rounds go on until the
     harness ends the budget (train() would stop at a whole number of rounds)."""
@@ -102,14 +122,11 @@ class GAIfO(Algorithm):
     params: GAIfOParams
 
     def __init__(self, context: TrainingContext) -> None:
-        from imitation.algorithms.adversarial.gail import GAIL
         from imitation.data import types
         from imitation.rewards.reward_nets import BasicRewardNet
-        from imitation.util import logger
 
         super().__init__(context)
         p = self.params
-        self._log_dir = tempfile.TemporaryDirectory(prefix="bench-gaifo-")
         demos = context.demonstrations
         k = demos.subsample
         venv = make_vec_env(lambda: StridedObservation(context.make_env(), k), p.n_envs)
@@ -138,17 +155,7 @@ class GAIfO(Algorithm):
             use_done=False,
             hid_sizes=tuple(p.disc_hidden),
         )
-        self.trainer = GAIL(
-            demonstrations=expert,
-            demo_batch_size=min(p.demo_batch_size, len(pairs)),
-            venv=venv,
-            gen_algo=self.learner,
-            reward_net=reward_net,
-            n_disc_updates_per_round=p.disc_updates,
-            disc_opt_kwargs={"lr": p.disc_lr},
-            # imitation's logger needs a folder even when it writes nothing: a private one, removed with the job
-            custom_logger=logger.configure(self._log_dir.name, format_strs=[]),
-        )
+        self.trainer, self._log_dir = make_gail(expert, venv, self.learner, reward_net, p)
 
     def learn(self) -> None:
         train_adversarially(self.trainer)

@@ -6,11 +6,9 @@ never see. With subsample k it gets the (state, action) pairs of the kept states
 
 from __future__ import annotations
 
-import tempfile
-
 import numpy as np
 
-from algorithms.gaifo import GAIfOParams, train_adversarially
+from algorithms.gaifo import GAIfOParams, make_gail, train_adversarially
 from algorithms.sb3 import make_learner, make_vec_env
 from benchmark.protocol import Algorithm, Capability, TrainingContext
 from benchmark.registry import register
@@ -25,18 +23,12 @@ class GAIL(Algorithm):
     capabilities = frozenset({Capability.EXPERT_ACTIONS})
 
     def __init__(self, context: TrainingContext) -> None:
-        from imitation.algorithms.adversarial.gail import GAIL as ImitationGAIL
         from imitation.data import types
         from imitation.rewards.reward_nets import BasicRewardNet
-        from imitation.util import logger
 
         super().__init__(context)
         p = self.params
-        demos = context.demonstrations
-        assert demos.actions is not None
-        with_actions = demos.actions.shape[1]
-        observations = demos.observations[:, :with_actions].reshape(-1, demos.observations.shape[-1])
-        actions = demos.actions.reshape(len(observations), *demos.actions.shape[2:])
+        observations, actions = context.demonstrations.state_action_pairs()
         expert = types.Transitions(
             obs=observations,
             acts=actions,
@@ -50,17 +42,7 @@ class GAIL(Algorithm):
             venv.observation_space, venv.action_space, use_state=True, use_action=True, use_next_state=False,
             use_done=False, hid_sizes=tuple(p.disc_hidden),
         )  # fmt: skip
-        self._log_dir = tempfile.TemporaryDirectory(prefix="bench-gail-")
-        self.trainer = ImitationGAIL(
-            demonstrations=expert,
-            demo_batch_size=min(p.demo_batch_size, len(observations)),
-            venv=venv,
-            gen_algo=self.learner,
-            reward_net=reward_net,
-            n_disc_updates_per_round=p.disc_updates,
-            disc_opt_kwargs={"lr": p.disc_lr},
-            custom_logger=logger.configure(self._log_dir.name, format_strs=[]),
-        )
+        self.trainer, self._log_dir = make_gail(expert, venv, self.learner, reward_net, p)
 
     def learn(self) -> None:
         train_adversarially(self.trainer)

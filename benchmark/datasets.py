@@ -44,6 +44,14 @@ class Demonstrations:
     def trajectories(self) -> int:
         return len(self.observations)
 
+    def state_action_pairs(self) -> tuple[np.ndarray, np.ndarray]:
+        """The kept states that have an action and those actions, flattened over trajectories:
+        (pairs x obs_dim, pairs [x act_dim]). The last kept state may have none (the episode's end)."""
+        assert self.actions is not None, "only for algorithms that declare expert_actions"
+        with_actions = self.actions.shape[1]
+        observations = self.observations[:, :with_actions].reshape(-1, self.observations.shape[-1])
+        return observations, self.actions.reshape(len(observations), *self.actions.shape[2:])
+
 
 @dataclass(frozen=True)
 class Dataset:
