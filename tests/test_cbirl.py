@@ -5,7 +5,6 @@ from __future__ import annotations
 from pathlib import Path
 from types import SimpleNamespace
 
-import gymnasium as gym
 import numpy as np
 import pytest
 import torch
@@ -17,6 +16,7 @@ from algorithms.cbirl.reward import CaseBaseReward, trim_frozen_tail
 from benchmark.harness import run_job
 from benchmark.spec import load_suite
 from tests.benchmarks.reference_reward import algorithm1_reward
+from tests.toy_envs import Clock
 
 
 def distance_net(sharpness: float = 10.0, offset: float = 5.0) -> EqualityNet:
@@ -52,25 +52,8 @@ def test_reward_is_the_penalty_when_no_case_exceeds_tau() -> None:
     assert reward_of([2.4], tau=0.8) == pytest.approx([-0.1])
 
 
-class Walk(gym.Env):
-    """Observations 0, 1, 2, 3, 4, one per step; with `freeze_at`, the walk stops there (a frozen end)."""
-
-    freeze_at = 100  # never
-
-    observation_space = gym.spaces.Box(-100, 100, (1,), np.float32)
-    action_space = gym.spaces.Discrete(1)
-
-    def reset(self, *, seed=None, options=None):  # type: ignore[no-untyped-def]
-        self.t = 0
-        return np.array([0.0], np.float32), {}
-
-    def step(self, action):  # type: ignore[no-untyped-def]
-        self.t += 1
-        return np.array([float(min(self.t, self.freeze_at))], np.float32), 0.0, False, self.t == 4, {}
-
-
 def wrapper_rewards(alpha: float, reward_every: int = 1, freeze_at: int = 100) -> tuple[list[float], int]:
-    """Rewards of one 4-step Walk episode through CaseBaseRewardEnv, and how many states Reward evaluated."""
+    """Rewards of one 4-step Clock episode through CaseBaseRewardEnv, and how many states Reward evaluated."""
     case_reward = CaseBaseReward(CASES, tau=0.01, mu=-0.1)
     case_reward.refresh(distance_net())
     evaluated: list[int] = []
@@ -82,9 +65,7 @@ def wrapper_rewards(alpha: float, reward_every: int = 1, freeze_at: int = 100) -
 
     params = SimpleNamespace(alpha=alpha, reward_every=reward_every)
     stub = SimpleNamespace(params=params, reward=reward, add_episode=episodes.append)
-    walk = Walk()
-    walk.freeze_at = freeze_at
-    env = CaseBaseRewardEnv(DummyVecEnv([lambda: walk]), stub)  # type: ignore[arg-type]
+    env = CaseBaseRewardEnv(DummyVecEnv([lambda: Clock(truncate_at=4, freeze_at=freeze_at)]), stub)  # type: ignore[arg-type]
     env.reset()
     rewards = [float(env.step(np.array([0]))[1][0]) for _ in range(4)]
     assert len(episodes) == 1 and len(episodes[0]) == 5  # the terminal state included

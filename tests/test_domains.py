@@ -10,25 +10,11 @@ import numpy as np
 import pytest
 
 from benchmark.domains import PAPER_DOMAINS, DomainError, FixedHorizon, get_domain, half_cheetah_actions
-
-
-class EndsAtThree(gym.Env):
-    """Counts up and terminates after 3 steps with reward 1 per step."""
-
-    observation_space = gym.spaces.Box(0, 100, (1,), np.float32)
-    action_space = gym.spaces.Discrete(2)
-
-    def reset(self, *, seed=None, options=None):  # type: ignore[no-untyped-def]
-        self.t = 0
-        return np.array([0.0], np.float32), {}
-
-    def step(self, action):  # type: ignore[no-untyped-def]
-        self.t += 1
-        return np.array([self.t], np.float32), 1.0, self.t == 3, False, {"t": self.t}
+from tests.toy_envs import Clock
 
 
 def test_fixed_horizon_repeats_the_last_observation_with_zero_reward() -> None:
-    env = FixedHorizon(EndsAtThree(), horizon=6)
+    env = FixedHorizon(Clock(terminate_at=3, reward=1.0), horizon=6)
     env.reset()
     steps = [env.step(0) for _ in range(6)]
     assert [float(s[0][0]) for s in steps] == [1, 2, 3, 3, 3, 3]

@@ -4,31 +4,16 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import gymnasium as gym
 import numpy as np
 
 from algorithms.gaifo import StridedObservation
 from benchmark.harness import run_job
 from benchmark.spec import Job, load_suite
-
-
-class Counter(gym.Env):
-    """Observation t at step t."""
-
-    observation_space = gym.spaces.Box(0, 100, (1,), np.float32)
-    action_space = gym.spaces.Discrete(2)
-
-    def reset(self, *, seed=None, options=None):  # type: ignore[no-untyped-def]
-        self.t = 0
-        return np.array([0.0], np.float32), {}
-
-    def step(self, action):  # type: ignore[no-untyped-def]
-        self.t += 1
-        return np.array([float(self.t)], np.float32), 0.0, False, self.t == 6, {}
+from tests.toy_envs import Clock
 
 
 def test_the_discriminator_sees_k_step_agent_pairs() -> None:
-    env = StridedObservation(Counter(), stride=3)
+    env = StridedObservation(Clock(truncate_at=6), stride=3)
     first, _ = env.reset()
     observations = [first] + [env.step(0)[0] for _ in range(6)]
     # [s_t, s_t-3], s_0 standing in until t reaches 3; imitation's next_obs is exactly this pair
