@@ -12,4 +12,5 @@ BUILTIN: dict[str, str] = {
     "bc": "algorithms.bc",
     "gaifo": "algorithms.gaifo",
     "gail": "algorithms.gail",
+    "bco": "algorithms.bco",
 }

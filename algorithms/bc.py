@@ -8,7 +8,9 @@ trajectories starve. It uses no env step; the harness evaluates the cloned polic
 from __future__ import annotations
 
 import warnings
+from typing import Any
 
+import gymnasium as gym
 import numpy as np
 from pydantic import Field
 
@@ -20,11 +22,61 @@ class BCParams(Params):
     updates: int = Field(3000, ge=1)
     """Gradient steps of supervised learning (imitation's n_batches): epochs mean little on a few dozen states."""
     batch_size: int = Field(32, ge=1)
-    """Minibatch size; capped at the number of demonstrated state-action pairs."""
+    """Minibatch size; capped at the number of state-action pairs."""
     learning_rate: float = Field(1e-3, gt=0)
     """Adam learning rate."""
     net_arch: list[int] = Field(default_factory=lambda: [32, 32])
     """Hidden layers of the policy (imitation's default FeedForward32Policy is [32, 32])."""
+
+
+def transitions(observations: np.ndarray, actions: np.ndarray) -> Any:
+    """imitation's Transitions for (state, action) pairs; BC reads obs and acts only, the rest is filler."""
+    from imitation.data import types
+
+    return types.Transitions(
+        obs=observations,
+        acts=actions,
+        infos=np.array([{}] * len(observations)),
+        next_obs=observations,
+        dones=np.zeros(len(observations), dtype=bool),
+    )
+
+
+class Cloner:
+    """imitation's BC trainer on an SB3 ActorCriticPolicy: `fit` clones (state, action) pairs, continuing from the
+    current weights, and `policy` acts."""
+
+    def __init__(self, observation_space: gym.Space, action_space: gym.Space, params: BCParams, seed: int) -> None:
+        from imitation.algorithms import bc
+        from imitation.util.logger import HierarchicalLogger
+        from stable_baselines3.common.logger import Logger
+        from stable_baselines3.common.policies import ActorCriticPolicy
+
+        self.params = params
+        self.policy = ActorCriticPolicy(
+            observation_space, action_space, lr_schedule=lambda _: params.learning_rate, net_arch=params.net_arch
+        )
+        self.trainer = bc.BC(
+            observation_space=observation_space,
+            action_space=action_space,
+            rng=np.random.default_rng(seed),
+            policy=self.policy,
+            batch_size=params.batch_size,
+            optimizer_kwargs={"lr": params.learning_rate},
+            device="cpu",
+            custom_logger=HierarchicalLogger(Logger(None, []), []),  # quiet, no files: the harness reports results
+        )
+
+    def fit(self, observations: np.ndarray, actions: np.ndarray) -> None:
+        # imitation's loader refuses batches larger than the data: cap them at the pairs there are
+        self.trainer.batch_size = self.trainer.minibatch_size = min(self.params.batch_size, len(observations))
+        self.trainer.set_demonstrations(transitions(observations, actions))
+        with warnings.catch_warnings():  # imitation 1.0.1 logs float(loss) without detach(); harmless
+            warnings.filterwarnings("ignore", "Converting a tensor with requires_grad", UserWarning)
+            self.trainer.train(n_batches=self.params.updates, progress_bar=False, log_interval=10**9)
+
+    def act(self, observations: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        return self.policy.predict(observations, deterministic=deterministic)[0]
 
 
 @register("bc")
@@ -36,42 +88,11 @@ class BehaviouralCloning(Algorithm):
     capabilities = frozenset({Capability.EXPERT_ACTIONS})
 
     def __init__(self, context: TrainingContext) -> None:
-        from imitation.algorithms import bc
-        from imitation.data import types
-        from imitation.util.logger import HierarchicalLogger
-        from stable_baselines3.common.logger import Logger
-        from stable_baselines3.common.policies import ActorCriticPolicy
-
         super().__init__(context)
-        observations, actions = context.demonstrations.state_action_pairs()
-        policy = ActorCriticPolicy(
-            context.observation_space,
-            context.action_space,
-            lr_schedule=lambda _: self.params.learning_rate,
-            net_arch=self.params.net_arch,
-        )
-        self.trainer = bc.BC(
-            observation_space=context.observation_space,
-            action_space=context.action_space,
-            rng=np.random.default_rng(context.seed),
-            policy=policy,
-            demonstrations=types.Transitions(
-                obs=observations,
-                acts=actions,
-                infos=np.array([{}] * len(observations)),
-                next_obs=observations,  # imitation's data loader wants full transitions; BC reads obs and acts only
-                dones=np.zeros(len(observations), dtype=bool),
-            ),
-            batch_size=min(self.params.batch_size, len(observations)),
-            optimizer_kwargs={"lr": self.params.learning_rate},
-            device="cpu",
-            custom_logger=HierarchicalLogger(Logger(None, []), []),  # quiet, no files: the harness reports results
-        )
+        self.cloner = Cloner(context.observation_space, context.action_space, self.params, context.seed)
 
     def learn(self) -> None:
-        with warnings.catch_warnings():  # imitation 1.0.1 logs float(loss) without detach(); harmless
-            warnings.filterwarnings("ignore", "Converting a tensor with requires_grad", UserWarning)
-            self.trainer.train(n_batches=self.params.updates, progress_bar=False, log_interval=10**9)
+        self.cloner.fit(*self.context.demonstrations.state_action_pairs())
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
-        return self.trainer.policy.predict(observations, deterministic=True)[0]
+        return self.cloner.act(observations)

@@ -9,8 +9,10 @@ training env's observation carries the state k steps back, [s_t, s_t-k] (s_0 rep
 discriminator reads only the next observation [s_t+1, s_t+1-k]: a k-step pair for the agent as for the expert. The
 policy's features extractor keeps only s_t, so the policy sees what every other algorithm sees.
 
-Rewards are written into the learner's buffers when collected (imitation's RewardVecEnvWrapper); with an off-policy
-learner they go stale as D changes, as in imitation itself.
+Learner: PPO by default, any SB3 learner (the paper's GAIfO ran on DQN). Rewards are written into the learner's
+buffers when collected (imitation's RewardVecEnvWrapper). An on-policy learner discards them after one update; an
+off-policy learner replays them for many rounds, so after every discriminator update `relabel_replay_buffer` rewrites
+the reward of every stored transition with the current D (imitation itself leaves them stale).
 """
 
 from __future__ import annotations
@@ -42,6 +44,7 @@ def make_gail(expert: Any, venv: Any, learner: Any, reward_net: Any, p: GAIfOPar
         demo_batch_size=min(p.demo_batch_size, len(expert)),
         venv=venv,
         gen_algo=learner,
+        gen_train_timesteps=p.round_steps or (None if hasattr(learner, "n_steps") else OFF_POLICY_ROUND_STEPS),
         reward_net=reward_net,
         n_disc_updates_per_round=p.disc_updates,
         disc_opt_kwargs={"lr": p.disc_lr},
@@ -60,6 +63,29 @@ def train_adversarially(trainer: Any) -> None:
         for _ in range(trainer.n_disc_updates_per_round):
             with networks.training(trainer.reward_train):
                 trainer.train_disc()
+        if hasattr(trainer.gen_algo, "replay_buffer"):
+            relabel_replay_buffer(trainer)
+
+
+def relabel_replay_buffer(trainer: Any) -> None:
+    """Rewrite the reward of every transition in an off-policy learner's replay buffer with the current D."""
+    buffer = trainer.gen_algo.replay_buffer
+    stored = buffer.buffer_size if buffer.full else buffer.pos
+    count = stored * buffer.n_envs
+
+    def flat(array: np.ndarray, shape: tuple[int, ...]) -> np.ndarray:
+        return array[:stored].reshape(count, *shape)
+
+    rewards = trainer.reward_train.predict_processed(
+        flat(buffer.observations, buffer.obs_shape),
+        flat(buffer.actions, trainer.venv.action_space.shape),  # Discrete: (count,), as the reward net wants
+        flat(buffer.next_observations, buffer.obs_shape),
+        flat(buffer.dones, ()),
+    )
+    buffer.rewards[:stored] = rewards.reshape(stored, buffer.n_envs)
+
+
+OFF_POLICY_ROUND_STEPS = 1000
 
 
 class GAIfOParams(LearnerParams):
@@ -71,6 +97,9 @@ class GAIfOParams(LearnerParams):
     """Adam learning rate of the discriminator."""
     disc_updates: int = Field(2, ge=1)
     """Discriminator steps per round (imitation's n_disc_updates_per_round)."""
+    round_steps: int | None = Field(None, ge=1)
+    """Env steps of the policy per adversarial round; default one rollout (n_steps x n_envs) of an on-policy
+    learner, 1000 for an off-policy one (imitation's default, one step, would update D after every step)."""
     demo_batch_size: int = Field(64, ge=1)
     """Expert transitions per discriminator step; capped at the number of expert transitions."""
     placeholder_action: int = Field(0, ge=0)

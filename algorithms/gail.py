@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from algorithms.bc import transitions
 from algorithms.gaifo import GAIfOParams, make_gail, train_adversarially
 from algorithms.sb3 import make_learner, make_vec_env
 from benchmark.protocol import Algorithm, Capability, TrainingContext
@@ -23,19 +24,11 @@ class GAIL(Algorithm):
     capabilities = frozenset({Capability.EXPERT_ACTIONS})
 
     def __init__(self, context: TrainingContext) -> None:
-        from imitation.data import types
         from imitation.rewards.reward_nets import BasicRewardNet
 
         super().__init__(context)
         p = self.params
-        observations, actions = context.demonstrations.state_action_pairs()
-        expert = types.Transitions(
-            obs=observations,
-            acts=actions,
-            infos=np.array([{}] * len(observations)),
-            next_obs=observations,  # placeholders: D(s, a) reads no next state
-            dones=np.zeros(len(observations), dtype=bool),
-        )
+        expert = transitions(*context.demonstrations.state_action_pairs())  # D(s, a) reads no next state
         venv = make_vec_env(context.make_env, p.n_envs)
         self.learner = make_learner(p, venv, context.seed)
         reward_net = BasicRewardNet(

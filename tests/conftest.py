@@ -8,6 +8,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from benchmark import experts
 from benchmark.domains import get_domain
 from benchmark.experts import record_dataset
 from benchmark.protocol import Algorithm
@@ -99,15 +100,42 @@ class ChainWalk(gym.Env):
         return np.array([self.cell / (self.cells - 1)], dtype=np.float32)
 
 
+class LineWalk(gym.Env):
+    """ChainWalk with a continuous action: x moves by a tenth of the action in [-1, 1]; -1 per step until x = 1.
+
+    The expert pushes +1 (return -10 over a horizon of 30).
+    """
+
+    observation_space = gym.spaces.Box(0.0, 1.0, (1,), np.float32)
+    action_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+
+    def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[np.ndarray, dict]:
+        super().reset(seed=seed)
+        self.x = 0.0
+        return self._obs(), {}
+
+    def step(self, action: np.ndarray) -> tuple[np.ndarray, float, bool, bool, dict]:
+        self.x = float(np.clip(self.x + 0.1 * float(np.clip(action[0], -1, 1)), 0.0, 1.0))
+        return self._obs(), -1.0, self.x >= 1.0 - 1e-6, False, {}
+
+    def _obs(self) -> np.ndarray:
+        return np.array([self.x], dtype=np.float32)
+
+
 gym.register("BenchChain-v0", entry_point=ChainWalk)
+gym.register("BenchLine-v0", entry_point=LineWalk)
 CHAIN_HORIZON = 30
+EXPERTS = {
+    "BenchChain-v0": lambda obs: np.ones(len(obs), dtype=np.int64),
+    "BenchLine-v0": lambda obs: np.ones((len(obs), 1), dtype=np.float32),
+}
 
 
 @pytest.fixture(scope="session")
 def chain_datasets(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """A datasets folder holding a BenchChain-v0 dataset (horizon 30) recorded from the always-right expert."""
+    """A datasets folder with BenchChain-v0 and BenchLine-v0 datasets (horizon 30) of the always-right experts."""
     root = tmp_path_factory.mktemp("datasets")
-    domain = get_domain("BenchChain-v0", CHAIN_HORIZON)
-    expert = {"kind": "heuristic", "description": "always right"}
-    record_dataset(domain, lambda obs: np.ones(len(obs), dtype=np.int64), expert, root / "BenchChain-v0")
+    for name, expert in EXPERTS.items():
+        experts.HEURISTICS[name] = (expert, "always right")  # so that the `expert` algorithm can replay it
+        record_dataset(get_domain(name, CHAIN_HORIZON), expert, {"kind": "heuristic"}, root / name)
     return root

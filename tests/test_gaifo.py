@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from algorithms.gaifo import StridedObservation
+from algorithms.gaifo import GAIfO, StridedObservation
 from benchmark.harness import run_job
 from benchmark.spec import Job, load_suite
 from tests.toy_envs import Clock
@@ -55,3 +55,28 @@ def test_gaifo_learns_to_walk_the_chain(tmp_path: Path, chain_datasets: Path) ->
     outcome = run_job(job, chain_datasets)
     assert outcome.status == "done"
     assert np.median([r["scaled_return"] for r in outcome.rows]) >= 0.9
+
+
+def test_an_off_policy_learner_replays_rewards_of_the_current_discriminator(
+    tmp_path: Path, chain_datasets: Path, monkeypatch
+) -> None:  # type: ignore[no-untyped-def]
+    trained: list[GAIfO] = []
+    original = GAIfO.learn
+
+    def keep(self: GAIfO) -> None:
+        trained.append(self)
+        original(self)
+
+    monkeypatch.setattr(GAIfO, "learn", keep)
+    job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=1500, horizon="horizon: 30, ", k=1)
+    dqn = {"learner": "DQN", "round_steps": 250, "hyperparameters": {"learning_starts": 100}}
+    assert run_job(Job(job.suite, {**job.spec, "params": dqn}), chain_datasets).status == "done"
+    trainer = trained[0].trainer
+    buffer = trainer.gen_algo.replay_buffer
+    assert buffer.pos == 1500  # every training step is in the buffer, collected over six rounds
+    current = trainer.reward_train.predict_processed(
+        buffer.observations[:1500, 0], buffer.actions[:1500, 0, 0], buffer.next_observations[:1500, 0],
+        buffer.dones[:1500, 0],
+    )  # fmt: skip
+    # D changed after every round, yet every stored reward is the last D's, not the one it was collected with
+    np.testing.assert_allclose(buffer.rewards[:1500, 0], current, rtol=1e-5)

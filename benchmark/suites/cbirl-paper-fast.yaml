@@ -1,6 +1,8 @@
 # The paper's two fast domains with the authors' hyperparameters (ORIGINAL-CODE-FACTS 1.2, 1.3): one expert
 # trajectory, every 10th state, 3 seeds, 20 evaluation episodes every 10,000 steps. The paper's CB-IRL reached a
-# final median scaled return of 0.948 (mountain-car) and 0.975 (acrobot).
+# final median scaled return of 0.948 (mountain-car) and 0.975 (acrobot), its GAIfO 0.392 and 0.667.
+# Every learner-based baseline uses CB-IRL's learner and hyperparameters of the domain, so that the rewards differ
+# and nothing else.
 name: cbirl-paper-fast
 seeds: 3
 evaluation: {every: 10000, episodes: 20}
@@ -38,6 +40,20 @@ algorithms:
         equality_lr: 5.0e-4
         learner: PPO
         hyperparameters: &acrobot-ppo {n_steps: 256, gamma: 0.99, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}
+  gaifo:  # every expert state, as the paper gave GAIfO
+    demonstrations: {subsample: 1}
+    per_domain:
+      mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}
+      acrobot: {learner: PPO, hyperparameters: *acrobot-ppo}
+  bco: {}  # every 10th state, like CB-IRL: a 10-step inverse model
+  bco-k1:  # every expert state: the original BCO
+    algorithm: bco
+    demonstrations: {subsample: 1}
+  bc: {}  # privileged: the expert's actions in CB-IRL's ten kept states
+  gail:  # privileged: the expert's actions in CB-IRL's kept states
+    per_domain:
+      mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}
+      acrobot: {learner: PPO, hyperparameters: *acrobot-ppo}
   rl:  # the same learners on the environment's own reward
     per_domain:
       mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}

@@ -1,0 +1,55 @@
+"""What reaches each built-in algorithm: an observation-only one never gets an expert action or an env reward; the
+privileged ones get exactly what they declare (which also shows that the spies below would catch a leak)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from algorithms import BUILTIN
+from benchmark import harness, registry
+from benchmark.protocol import Algorithm, Capability
+from benchmark.spec import load_suite
+
+PPO = "{learner: PPO, hyperparameters: {n_steps: 64, batch_size: 32}}"
+PARAMS = {"cbirl": PPO, "gaifo": PPO, "gail": PPO, "rl": PPO, "bco": "{pre_demo_steps: 100, updates: 10}"}
+
+
+@pytest.mark.parametrize("name", sorted(BUILTIN))
+def test_an_algorithm_sees_only_what_it_declares(name: str, tmp_path: Path, chain_datasets: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    contexts, rewards = [], []
+    algorithm_init, env_step = Algorithm.__init__, harness.TrainingEnv.step
+
+    def spy_init(self, context):  # type: ignore[no-untyped-def]
+        contexts.append(context)
+        algorithm_init(self, context)
+
+    def spy_step(self, action):  # type: ignore[no-untyped-def]
+        result = env_step(self, action)
+        rewards.append(result[1])
+        return result
+
+    monkeypatch.setattr(Algorithm, "__init__", spy_init)
+    monkeypatch.setattr(harness.TrainingEnv, "step", spy_step)
+    path = tmp_path / "suite.yaml"
+    path.write_text(f"""\
+name: leaks
+seeds: [0]
+evaluation: {{every: 256, episodes: 1}}
+tasks:
+  - {{domain: BenchChain-v0, budget: 256, horizon: 30, demonstrations: {{trajectories: 2, subsample: 3}}}}
+algorithms:
+  {name}: {{params: {PARAMS.get(name, "{}")}}}
+""")
+    outcome = harness.run_job(load_suite(path, chain_datasets).jobs[0], chain_datasets)
+    assert outcome.status == "done", outcome.error
+    capabilities = registry.get(name).capabilities
+    (context,) = contexts
+    assert (context.demonstrations.actions is not None) == (Capability.EXPERT_ACTIONS in capabilities)
+    assert (context.expert_policy is not None) == (Capability.EXPERT_POLICY in capabilities)
+    if rewards:  # the algorithm stepped its envs
+        assert np.isnan(rewards).all() != (Capability.ENV_REWARD in capabilities)
+    if not capabilities:
+        assert context.demonstrations.observations.shape == (2, 11, 1)  # states 0, 3, ..., 30 only
