@@ -44,7 +44,7 @@ def make_gail(expert: Any, venv: Any, learner: Any, reward_net: Any, p: GAIfOPar
         demo_batch_size=min(p.demo_batch_size, len(expert)),
         venv=venv,
         gen_algo=learner,
-        gen_train_timesteps=p.round_steps or (None if hasattr(learner, "n_steps") else OFF_POLICY_ROUND_STEPS),
+        gen_train_timesteps=p.round_steps or (OFF_POLICY_ROUND_STEPS if off_policy(learner) else None),
         reward_net=reward_net,
         n_disc_updates_per_round=p.disc_updates,
         disc_opt_kwargs={"lr": p.disc_lr},
@@ -63,8 +63,14 @@ def train_adversarially(trainer: Any) -> None:
         for _ in range(trainer.n_disc_updates_per_round):
             with networks.training(trainer.reward_train):
                 trainer.train_disc()
-        if hasattr(trainer.gen_algo, "replay_buffer"):
+        if off_policy(trainer.gen_algo):
             relabel_replay_buffer(trainer)
+
+
+def off_policy(learner: Any) -> bool:
+    from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
+
+    return isinstance(learner, OffPolicyAlgorithm)
 
 
 def relabel_replay_buffer(trainer: Any) -> None:

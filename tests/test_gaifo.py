@@ -69,14 +69,15 @@ def test_an_off_policy_learner_replays_rewards_of_the_current_discriminator(
 
     monkeypatch.setattr(GAIfO, "learn", keep)
     job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=1500, horizon="horizon: 30, ", k=1)
-    dqn = {"learner": "DQN", "round_steps": 250, "hyperparameters": {"learning_starts": 100}}
+    dqn = {"learner": "DQN", "hyperparameters": {"learning_starts": 100}}
     assert run_job(Job(job.suite, {**job.spec, "params": dqn}), chain_datasets).status == "done"
     trainer = trained[0].trainer
     buffer = trainer.gen_algo.replay_buffer
-    assert buffer.pos == 1500  # every training step is in the buffer, collected over six rounds
+    assert trainer.gen_train_timesteps == 1000  # rounds of 1000 steps, not imitation's one-step default
+    assert buffer.pos == 1500  # every training step is in the buffer, collected over two rounds
     current = trainer.reward_train.predict_processed(
         buffer.observations[:1500, 0], buffer.actions[:1500, 0, 0], buffer.next_observations[:1500, 0],
         buffer.dones[:1500, 0],
     )  # fmt: skip
-    # D changed after every round, yet every stored reward is the last D's, not the one it was collected with
+    # D changed after the first round, yet every stored reward is the last D's, not the one it was collected with
     np.testing.assert_allclose(buffer.rewards[:1500, 0], current, rtol=1e-5)
