@@ -12,10 +12,18 @@ from rich.text import Text
 
 from benchmark import datasets, registry, spec
 from benchmark.domains import PAPER_DOMAINS, DomainError
+from benchmark.report import ReportError
 from benchmark.scheduler import compact_table
 
 console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
-USER_ERRORS = (spec.SuiteError, datasets.DatasetError, DomainError, registry.RegistryError)
+USER_ERRORS = (
+    spec.SuiteError,
+    datasets.DatasetError,
+    DomainError,
+    registry.RegistryError,
+    FileNotFoundError,
+    ReportError,
+)
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -24,7 +32,8 @@ def _parser() -> argparse.ArgumentParser:
         prog="bench",
         description="cbirl-bench: learning from observed expert states, benchmarked.",
         epilog="examples:\n  bench run smoke\n  bench validate my-suite.yaml\n  bench list algorithms\n"
-        "  bench status results/smoke\n  bench datasets verify",
+        "  bench status results/smoke\n  bench report results/smoke\n"
+        "  bench compare reports/smoke/rows.parquet results/smoke\n  bench datasets verify",
         formatter_class=raw,
     )
     sub = parser.add_subparsers(dest="command", required=True)
@@ -40,6 +49,35 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--results", type=Path, help="results folder (default: results/<suite name>/)")
     run.add_argument("--executor", choices=("serial", "process"), default="process")
     run.add_argument("--workers", type=int, default=2, help="worker processes of the process executor (default 2)")
+    run.add_argument("--report", type=Path, help="report folder (default: <results>/_report/)")
+    run.add_argument("--no-report", action="store_true", help="do not render a report at the end")
+
+    report = sub.add_parser(
+        "report",
+        help="render the markdown and HTML report of a results folder",
+        formatter_class=raw,
+        epilog="examples:\n  bench report results/smoke\n  bench report results/smoke --out reports/smoke --reps 10000",
+    )
+    report.add_argument("results", type=Path)
+    report.add_argument("--out", type=Path, help="report folder (default: <results>/_report/)")
+    _bootstrap_arguments(report)
+
+    compare = sub.add_parser(
+        "compare",
+        help="regression gate: exit 1 when the candidate is worse than the baseline",
+        formatter_class=raw,
+        epilog="examples:\n  bench compare reports/smoke/rows.parquet results/smoke\n"
+        "  bench compare results/smoke-main results/smoke --threshold 0.2",
+    )
+    compare.add_argument("baseline", type=Path, help="a results folder or a report's rows.parquet")
+    compare.add_argument("candidate", type=Path, help="a results folder or a report's rows.parquet")
+    compare.add_argument(
+        "--threshold",
+        type=float,
+        default=0.1,
+        help="fail when an IQM falls by more than this (scaled return) with its whole 95%% CI below 0 (default 0.1)",
+    )
+    _bootstrap_arguments(compare)
 
     validate = sub.add_parser(
         "validate",
@@ -85,6 +123,11 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _bootstrap_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--reps", type=int, default=2000, help="bootstrap repetitions (default 2000)")
+    parser.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
@@ -114,7 +157,51 @@ def cmd_run(args: argparse.Namespace) -> int:
     )
     if summary.failed:
         console.print(f"[red]{summary.failed} jobs failed[/]: `bench status {results}` shows why; rerun to retry them")
+    if not args.no_report and not rows.empty:
+        _render_report(results, args.report, reps=2000, seed=0)
     return min(summary.failed, 125)
+
+
+def _render_report(results: Path, out: Path | None, reps: int, seed: int) -> None:
+    from benchmark import report
+
+    out = out or results / "_report"
+    files = report.render(report.build(results, reps, seed), out)
+    console.print("report: " + ", ".join(str(f) for f in files))
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    _render_report(args.results, args.out, args.reps, args.seed)
+    return 0
+
+
+def cmd_compare(args: argparse.Namespace) -> int:
+    from benchmark.compare import compare, load_rows
+
+    for path in (args.baseline, args.candidate):
+        if not path.exists():
+            raise FileNotFoundError(f"{path}: no such results folder or rows file")
+    table = compare(load_rows(args.baseline), load_rows(args.candidate), args.threshold, args.reps, args.seed)
+    columns = ("task", "algorithm", "seeds", "IQM before", "after", "change [95% CI]", "P(up)", "verdict")
+    shown = compact_table(f"{args.candidate} against {args.baseline}", columns, right=columns[2:7])
+    for r in table.to_dict("records"):
+        measured = r["verdict"] != "missing"
+        change = f"{r['change']:+.2f} [{r['change lo']:+.2f}, {r['change hi']:+.2f}]" if measured else "-"
+        cells = (
+            r["task"],
+            r["algorithm"],
+            str(r["seeds"]),
+            f"{r['baseline']:.2f}",
+            f"{r['candidate']:.2f}" if measured else "-",
+            change,
+            f"{r['P(candidate > baseline)']:.2f}" if measured else "-",
+        )
+        shown.add_row(*map(Text, cells), Text(r["verdict"], style="green" if r["verdict"] == "ok" else "red"))
+    console.print(shown)
+    bad = int((table["verdict"] != "ok").sum())
+    verdict = f"[red]{bad} of {len(table)} worse than the baseline or missing[/]" if bad else "[green]no regression[/]"
+    console.print(f"{verdict} (threshold {args.threshold} scaled return, 95% CI below 0)")
+    return 1 if bad else 0
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
@@ -176,7 +263,8 @@ def cmd_status(args: argparse.Namespace) -> int:
         return 0
     done = store.done_ids()
     failed = records[(records["status"] == "failed") & ~records["job_id"].isin(done)] if not records.empty else records
-    missing = [label for job_id, label in planned.items() if job_id not in done and job_id not in set(failed["job_id"])]
+    settled = done | set(failed["job_id"])
+    missing = [job["label"] for job_id, job in planned.items() if job_id not in settled]
     console.print(
         f"{args.results}: {len(planned) or len(records)} jobs: {len(done)} done, {len(failed)} failed, "
         f"{len(missing)} missing"
@@ -235,6 +323,8 @@ COMMANDS = {
     "validate": cmd_validate,
     "list": cmd_list,
     "status": cmd_status,
+    "report": cmd_report,
+    "compare": cmd_compare,
     "datasets": cmd_datasets,
 }
 

@@ -16,6 +16,7 @@ from rich.text import Text
 from benchmark import registry
 from benchmark.executors import run_process, run_serial
 from benchmark.spec import Suite
+from benchmark.statistics import final_scores
 from benchmark.store import Store
 
 
@@ -40,7 +41,7 @@ def run_suite(
     store = Store(results)
     jobs = list(suite.jobs)
     store.remove_partial_files()
-    store.write_plan({job.id: job.label for job in jobs})
+    store.write_plan(jobs)
     moved = store.set_aside_superseded({job.id for job in jobs})
     if moved:
         console.print(
@@ -75,27 +76,6 @@ def run_suite(
     return RunSummary(len(jobs), len(jobs) - len(todo), done, failed)
 
 
-def final_scores(rows: pd.DataFrame) -> pd.DataFrame:
-    """Per task and algorithm: median and quartiles of the scaled return at the last evaluation, over all
-    evaluation episodes of all seeds (the paper's statistic), the number of seeds, and the mean raw return."""
-    if rows.empty:
-        return pd.DataFrame()
-    keys = ["domain", "trajectories", "subsample", "algorithm"]
-    last = rows[rows["step"] == rows.groupby(keys)["step"].transform("max")]
-    grouped = last.groupby(keys)
-    return pd.DataFrame(
-        {
-            "median": grouped["scaled_return"].median(),
-            "q25": grouped["scaled_return"].quantile(0.25),
-            "q75": grouped["scaled_return"].quantile(0.75),
-            "seeds": grouped["seed"].nunique(),
-            "return": grouped["return"].mean(),
-            "step": grouped["step"].max(),
-            "privileged": grouped["privileged"].first(),
-        }
-    ).reset_index()
-
-
 def compact_table(title: str, columns: tuple[str, ...], right: tuple[str, ...] = (), caption: str = "") -> Table:
     """A table that fits an 80-column terminal: light rules, one space between columns."""
     table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False)
@@ -106,12 +86,12 @@ def compact_table(title: str, columns: tuple[str, ...], right: tuple[str, ...] =
 
 def score_table(rows: pd.DataFrame, title: str) -> Table:
     """The final-score table printed after a run; privileged references are marked with *."""
-    columns = ("domain", "demos", "algorithm", "step", "median [q25, q75]", "seeds", "return")
+    columns = ("task", "demos", "algorithm", "step", "median [q25, q75]", "seeds", "return")
     caption = "* privileged reference: uses more than observed expert states"
     table = compact_table(title, columns, right=columns[3:], caption=caption)
-    for r in final_scores(rows).to_dict("records"):
+    for r in final_scores(rows).to_dict("records") if len(rows) else []:
         cells = (
-            r["domain"],
+            r["task"],
             f"n{r['trajectories']} k{r['subsample']}",
             f"{r['algorithm']}*" if r["privileged"] else r["algorithm"],
             str(r["step"]),

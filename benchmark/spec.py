@@ -21,7 +21,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -97,10 +97,12 @@ class SuiteSpec(Strict):
 
 @dataclass(frozen=True)
 class Job:
-    """One (task, algorithm, params, seed). `spec` is canonical JSON-able data; `id` hashes it."""
+    """One (task, algorithm, params, seed). `spec` is canonical JSON-able data; `id` hashes it. `task` names the
+    suite's task (its own demonstrations, before an algorithm's override), for reports that aggregate over tasks."""
 
     suite: str
     spec: dict[str, Any]
+    task: str = field(default="", compare=False)
 
     @property
     def id(self) -> str:
@@ -282,6 +284,8 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Callable[[Loc, 
             if domain not in domains_in_tasks:
                 problem(("algorithms", name, "per_domain", domain), f"no task uses domain {domain!r}")
 
+    task_names = [f"{t.domain} n{t.demonstrations.trajectories} k{t.demonstrations.subsample}" for t in spec.tasks]
+    task_names = [f"{n} (task {i})" if task_names.count(n) > 1 else n for i, n in enumerate(task_names)]
     for t, task in enumerate(spec.tasks):
         try:
             domain = get_domain(task.domain, task.horizon)
@@ -353,5 +357,5 @@ def _expand(spec: SuiteSpec, dataset_root: Path | None, problem: Callable[[Loc, 
                     "seed": seed,
                     "dataset_sha256": dataset.digest,
                 }
-                jobs.append(Job(spec.name, job_spec))
+                jobs.append(Job(spec.name, job_spec, task_names[t]))
     return list({job.id: job for job in jobs}.values())  # a task listed twice is one set of jobs

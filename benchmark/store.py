@@ -16,6 +16,7 @@ import json
 import os
 import tempfile
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import pyarrow as pa
@@ -23,6 +24,7 @@ import pyarrow.parquet as pq
 
 from benchmark.harness import JobOutcome
 from benchmark.provenance import git_state, package_versions
+from benchmark.spec import Job
 
 ROW_COLUMNS = {
     "suite": pa.string(),
@@ -82,11 +84,6 @@ class Store:
         done = records[records["status"] == "done"]["job_id"]
         return {job_id for job_id in done if self.rows_path(job_id).is_file()}
 
-    def rows(self) -> pd.DataFrame:
-        return (
-            pd.read_parquet(self.root) if any(self.root.glob("*.parquet")) else pd.DataFrame(columns=list(ROW_COLUMNS))
-        )
-
     def write(self, outcome: JobOutcome, privileged: bool) -> None:
         """Store a finished job: its rows (if done), then its record."""
         job, spec = outcome.job, outcome.job.spec
@@ -138,14 +135,28 @@ class Store:
             path.unlink(missing_ok=True)
         return len(partial)
 
-    def write_plan(self, labels: dict[str, str]) -> None:
-        """Record the suite's job ids and labels, so that `bench status` can tell missing jobs."""
+    def write_plan(self, jobs: list[Job]) -> None:
+        """Record the suite's jobs (label, task, algorithm, seed by job id), so that `bench status` and reports can
+        tell missing jobs and group results by the suite's tasks."""
+        plan = {
+            job.id: {"label": job.label, "task": job.task, "algorithm": job.spec["algorithm"], "seed": job.spec["seed"]}
+            for job in jobs
+        }
         self.root.mkdir(parents=True, exist_ok=True)
         tmp = self.root / "_plan.json.tmp"
-        tmp.write_text(json.dumps(labels, indent=1))
+        tmp.write_text(json.dumps(plan, indent=1))
         os.replace(tmp, self.root / "_plan.json")
 
-    def planned(self) -> dict[str, str]:
+    def rows(self) -> pd.DataFrame:
+        """Every row of the suite's finished jobs, with the column `task` (the suite's task of each job, from the
+        plan; a job missing from it is named by its own demonstrations)."""
+        rows = pd.read_parquet(self.root) if any(self.root.glob("*.parquet")) else pd.DataFrame(columns=[*ROW_COLUMNS])
+        planned = rows["job_id"].map({job_id: job["task"] for job_id, job in self.planned().items()})
+        own = rows["domain"] + " n" + rows["trajectories"].astype(str) + " k" + rows["subsample"].astype(str)
+        rows["task"] = planned.where(planned.notna() & (planned != ""), own)
+        return rows
+
+    def planned(self) -> dict[str, dict[str, Any]]:
         path = self.root / "_plan.json"
         return json.loads(path.read_text()) if path.is_file() else {}
 

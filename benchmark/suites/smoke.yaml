@@ -18,6 +18,7 @@ algorithms:
   gaifo:  # every expert state, as the paper gave GAIfO
     demonstrations: {subsample: 1}
     params: {learner: PPO, n_envs: 4, hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}}
+  bco: {}
   gail:
     demonstrations: {subsample: 1}
     params: {learner: PPO, n_envs: 4, hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}}

@@ -1,0 +1,280 @@
+"""`bench report`: a suite's results as the page for a paper's appendix, in markdown and self-contained HTML.
+
+    build(results)  ->  Report: tables (pandas) and figure data, statistics from benchmark.statistics
+    render(report, out)  ->  out/report.md, out/report.html, out/figures/*.png and *.svg
+
+Everything but the `generated` timestamp is a function of the results and the bootstrap seed: the same inputs give
+byte-identical files (fixed SVG ids, no dates in figure metadata, sorted tables).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from dataclasses import dataclass, field
+from datetime import UTC, datetime
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from benchmark import statistics
+from benchmark.store import Store
+
+PAPER_RESULTS = "paper_results.json"
+
+
+class ReportError(Exception):
+    """Nothing to report: a user error, printed without a traceback."""
+
+
+@dataclass
+class Figure:
+    """One figure, as the stem of its files under figures/ and its caption."""
+
+    stem: str
+    caption: str
+
+
+@dataclass
+class Report:
+    suite: str
+    results: str
+    generated: str
+    rows: pd.DataFrame  # every evaluation episode, with its task
+    tasks: list[str]
+    final: pd.DataFrame  # statistics.final_scores plus iqm, iqm lo, iqm hi, paper
+    curves: pd.DataFrame  # statistics.learning_curves
+    aggregates: pd.DataFrame  # statistics.aggregates
+    aggregate_tasks: list[str]
+    improvement: pd.DataFrame  # statistics.probability_of_improvement
+    profiles: dict[str, tuple[np.ndarray, np.ndarray]]
+    taus: np.ndarray
+    efficiency: pd.DataFrame  # task x algorithm: first step with median >= THRESHOLD
+    privileged: dict[str, bool]
+    failed: list[dict[str, str]]
+    missing: list[str]
+    few_seeds: list[str]
+    provenance: dict[str, Any]
+    reps: int
+    seed: int
+    figures: list[Figure] = field(default_factory=list)
+
+
+def paper_results() -> list[dict[str, Any]]:
+    return json.loads(resources.files("benchmark").joinpath(PAPER_RESULTS).read_text())["results"]
+
+
+def paper_source() -> str:
+    return json.loads(resources.files("benchmark").joinpath(PAPER_RESULTS).read_text())["source"]
+
+
+def paper_number(row: dict[str, Any]) -> str:
+    """The paper's median [q25, q75] for a final-score row run under the paper's protocol, else ''."""
+    for entry in paper_results():
+        if (
+            entry["algorithm"] == row["algorithm"]
+            and entry["domain"] == row["domain"]
+            and entry["budget"] == row["step"]
+            and entry["trajectories"] == row["trajectories"]
+            and entry["subsample"] == row["subsample"]
+        ):
+            return f"{entry['median']:.3f} [{entry['q25']:.3f}, {entry['q75']:.3f}]"
+    return ""
+
+
+def build(results: Path, reps: int = 2000, seed: int = 0, generated: str | None = None) -> Report:
+    """Every table and figure of the report of the suite stored in `results`."""
+    store = Store(results)
+    rows, records, planned = store.rows(), store.records(), store.planned()
+    if planned and not records.empty:
+        records = records[records["job_id"].isin(planned)]  # jobs no longer in the suite are not reported
+    if rows.empty:
+        raise ReportError(f"{results}: no finished jobs to report")
+    tasks = sorted(rows["task"].unique())
+    scores = statistics.run_scores(rows)
+
+    final = statistics.final_scores(rows)
+    final["domain"] = final["task"].map(rows.groupby("task")["domain"].first())
+    keys = list(zip(final["task"], final["algorithm"], strict=True))
+    per_task = {
+        (t, a): scores.loc[(scores["task"] == t) & (scores["algorithm"] == a), "score"].to_numpy()[:, None]
+        for t, a in keys
+    }  # (seeds, 1) per task and algorithm
+    estimates = statistics.interval_estimates(per_task, lambda x: np.array([statistics.iqm(x)]), reps, seed)
+    final[["iqm", "iqm lo", "iqm hi"]] = [[float(v[0]) for v in estimates[key]] for key in keys]
+    final["paper"] = [paper_number(r) for r in final.to_dict("records")]
+
+    matrices = statistics.score_matrices(scores, tasks)
+    curves = statistics.learning_curves(rows)
+    lowest, highest = float(scores["score"].min()), float(scores["score"].max())
+    taus = np.round(np.linspace(min(0.0, np.floor(lowest * 4) / 4), max(1.0, np.ceil(highest * 4) / 4), 41), 6)
+    efficiency = statistics.steps_to_threshold(curves).pivot(index="task", columns="algorithm", values="first step")
+
+    max_seeds = final.groupby("task")["seeds"].transform("max")
+    few_seeds = [
+        f"{r['algorithm']} on {r['task']}: {r['seeds']} seeds, others {m}"
+        for r, m in zip(final.to_dict("records"), max_seeds, strict=True)
+        if r["seeds"] < m
+    ]
+    done = store.done_ids()
+    failed = [] if records.empty else records[(records["status"] == "failed") & ~records["job_id"].isin(done)]
+    settled = done | (set() if len(failed) == 0 else set(failed["job_id"]))
+    return Report(
+        suite=", ".join(sorted(rows["suite"].unique())),
+        results=str(results),
+        rows=rows,
+        generated=generated or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        tasks=tasks,
+        final=final,
+        curves=curves,
+        aggregates=statistics.aggregates(matrices, reps, seed) if matrices else pd.DataFrame(),
+        aggregate_tasks=tasks,
+        improvement=statistics.probability_of_improvement(matrices) if len(matrices) > 1 else pd.DataFrame(),
+        profiles=statistics.performance_profiles(matrices, taus, reps, seed) if matrices else {},
+        taus=taus,
+        efficiency=efficiency,
+        privileged=dict(zip(final["algorithm"], final["privileged"].astype(bool), strict=True)),
+        failed=[] if len(failed) == 0 else failed[["label", "error"]].sort_values("label").to_dict("records"),
+        missing=sorted(job["label"] for job_id, job in planned.items() if job_id not in settled),
+        few_seeds=few_seeds,
+        provenance=provenance(records),
+        reps=reps,
+        seed=seed,
+    )
+
+
+def provenance(records: pd.DataFrame) -> dict[str, Any]:
+    """What produced the results: commits, package versions and dataset digests (each with its job count), and the
+    spec hash (the job id) of every job."""
+    if records.empty:
+        return {"commits": [], "versions": [], "datasets": [], "jobs": []}
+    specs = records["spec"].map(json.loads)
+    commits = (records["commit"].fillna("unknown") + records["dirty"].map({True: " (dirty)", False: ""})).value_counts()
+    datasets = pd.Series([f"{s['domain']}: {s['dataset_sha256']}" for s in specs]).value_counts()
+    return {
+        "commits": sorted(commits.items()),
+        "versions": sorted(records["versions"].map(readable_versions).value_counts().items()),
+        "datasets": sorted(datasets.items()),
+        "jobs": sorted(zip(records["label"], records["job_id"], records["status"], strict=True)),
+    }
+
+
+def readable_versions(versions: str) -> str:
+    return ", ".join(f"{name} {version}" for name, version in json.loads(versions).items())
+
+
+# ----------------------------------------------------------------------------------------------------------- render
+
+
+def slug(name: str) -> str:
+    """A file name for any task or algorithm name."""
+    return re.sub(r"[^A-Za-z0-9]+", "-", name).strip("-").lower() or "figure"
+
+
+def colors(algorithms: list[str]) -> dict[str, Any]:
+    import matplotlib
+
+    palette = matplotlib.colormaps["tab10"].colors + matplotlib.colormaps["Dark2"].colors
+    return {name: palette[i % len(palette)] for i, name in enumerate(sorted(algorithms))}
+
+
+def draw_figures(report: Report, folder: Path) -> list[Figure]:
+    """Learning curves per task and the performance profile, as PNG and SVG under `folder`."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    plt.rcParams["svg.hashsalt"] = "cbirl-bench"  # fixed element ids: identical SVG for identical data
+    folder.mkdir(parents=True, exist_ok=True)
+    palette = colors(list(report.privileged))
+    figures = []
+
+    def save(fig: Any, stem: str, caption: str) -> None:
+        fig.savefig(folder / f"{stem}.png", dpi=110, metadata={"Software": None})
+        fig.savefig(folder / f"{stem}.svg", metadata={"Date": None, "Creator": None})
+        plt.close(fig)
+        figures.append(Figure(stem, caption))
+
+    for task in report.tasks:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0), layout="constrained")
+        for algorithm, curve in report.curves[report.curves["task"] == task].groupby("algorithm"):
+            dashed = report.privileged[str(algorithm)]
+            label = f"{algorithm} (privileged)" if dashed else str(algorithm)
+            ax.plot(curve["step"], curve["median"], color=palette[algorithm], ls="--" if dashed else "-", label=label)
+            ax.fill_between(curve["step"], curve["q25"], curve["q75"], color=palette[algorithm], alpha=0.15, lw=0)
+        ax.axhline(0, color="0.6", lw=0.6)
+        ax.axhline(1, color="0.6", lw=0.6)
+        ax.set(title=task, xlabel="env steps", ylabel="scaled return (0 random, 1 expert)")
+        ax.legend(fontsize=7, loc="best")
+        save(fig, f"curves-{slug(task)}", f"{task}: median and 25-75% band over all evaluation episodes of all seeds")
+
+    if report.profiles:
+        fig, ax = plt.subplots(figsize=(6.4, 4.0), layout="constrained")
+        for algorithm, (profile, interval) in sorted(report.profiles.items()):
+            dashed = report.privileged[algorithm]
+            ax.plot(report.taus, profile, color=palette[algorithm], ls="--" if dashed else "-", label=algorithm)
+            ax.fill_between(report.taus, interval[0], interval[1], color=palette[algorithm], alpha=0.15, lw=0)
+        ax.set(xlabel="scaled return tau", ylabel="fraction of runs with score > tau", title="performance profile")
+        ax.legend(fontsize=7, loc="best")
+        save(fig, "performance-profile", "Fraction of runs (seeds x tasks) above each score, with 95% bootstrap CIs")
+    return figures
+
+
+def number(value: Any, digits: int = 2) -> str:
+    return "-" if value is None or (isinstance(value, float) and np.isnan(value)) else f"{value:.{digits}f}"
+
+
+def interval(point: float, lower: float, upper: float) -> str:
+    return f"{number(point)} [{number(lower)}, {number(upper)}]"
+
+
+def steps(value: Any) -> str:
+    return "never" if pd.isna(value) else f"{int(value):,}"
+
+
+def markdown_cell(text: Any) -> str:
+    """Text safe in a GitHub markdown table: no HTML, no column breaks."""
+    return html.escape(str(text), quote=False).replace("|", "\\|")
+
+
+def render(report: Report, out: Path) -> list[Path]:
+    """Write report.md, report.html, figures/ and rows.parquet (the data, e.g. a baseline for `bench compare`)
+    under `out`; returns the report files."""
+    import jinja2
+
+    out.mkdir(parents=True, exist_ok=True)
+    report.rows.sort_values(["task", "algorithm", "seed", "step", "episode"]).to_parquet(
+        out / "rows.parquet", index=False
+    )
+    report.figures = draw_figures(report, out / "figures")
+    templates = resources.files("benchmark") / "templates"
+    context = {
+        "r": report,
+        "paper_source": paper_source(),
+        "threshold": statistics.THRESHOLD,
+        "aggregate_names": statistics.AGGREGATES,
+        "number": number,
+        "interval": interval,
+        "steps": steps,
+    }
+    written = []
+    for name, autoescape in (("report.md", False), ("report.html", True)):
+        env = jinja2.Environment(
+            autoescape=autoescape, undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True
+        )
+        env.filters |= {"cell": markdown_cell, "png_data": lambda stem: png_data(out, stem)}
+        text = env.from_string(templates.joinpath(f"{name}.j2").read_text()).render(context)
+        (out / name).write_text(text)
+        written.append(out / name)
+    return written
+
+
+def png_data(out: Path, stem: str) -> str:
+    """A data: URI of the figure's PNG, so that the HTML file needs nothing beside it."""
+    return "data:image/png;base64," + base64.b64encode((out / "figures" / f"{stem}.png").read_bytes()).decode()

@@ -1,0 +1,159 @@
+"""Statistics of a suite's results: small pure functions on the rows table, rliable for every interval.
+
+`rows` has one row per evaluation episode, with at least the columns task, algorithm, seed, step and
+scaled_return. A *run* is one seed of one (task, algorithm); its *score* is the mean scaled return of its evaluation
+episodes at its last evaluation. rliable takes, per algorithm, a score matrix of shape (runs, tasks).
+
+rliable's intervals come from a stratified bootstrap whose `random_state` argument does not make them repeatable on
+this stack (arch draws from numpy's global generator), so every bootstrap here runs inside `numpy_seeded(seed)`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Hashable, Iterator
+from contextlib import contextmanager
+
+import numpy as np
+import pandas as pd
+
+THRESHOLD = 0.9  # "reaches the expert": the scaled return of sample-efficiency figures
+AGGREGATES = ("IQM", "median", "mean", "optimality gap")
+
+
+@contextmanager
+def numpy_seeded(seed: int) -> Iterator[None]:
+    """Seed numpy's global generator for the block, then restore its state."""
+    state = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        yield
+    finally:
+        np.random.set_state(state)
+
+
+def last_evaluation(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows of each (task, algorithm)'s last evaluation step."""
+    last_step = rows.groupby(["task", "algorithm"])["step"].transform("max")
+    return rows[rows["step"] == last_step]
+
+
+def run_scores(rows: pd.DataFrame) -> pd.DataFrame:
+    """Columns task, algorithm, seed, score: each run's mean scaled return at its last evaluation."""
+    grouped = last_evaluation(rows).groupby(["task", "algorithm", "seed"])["scaled_return"]
+    return grouped.mean().rename("score").reset_index()
+
+
+def score_matrices(scores: pd.DataFrame, tasks: list[str]) -> dict[str, np.ndarray]:
+    """Per algorithm that has runs in every one of `tasks`: its (runs, tasks) score matrix, runs = the fewest seeds
+    any of its tasks has (rliable needs a rectangle; a task's runs are its seeds in ascending order)."""
+    matrices = {}
+    for algorithm, group in scores.groupby("algorithm"):
+        per_task = [group[group["task"] == task].sort_values("seed")["score"].to_numpy() for task in tasks]
+        if all(len(column) for column in per_task):
+            runs = min(len(column) for column in per_task)
+            matrices[str(algorithm)] = np.stack([column[:runs] for column in per_task], axis=1)
+    return matrices
+
+
+def iqm(scores: np.ndarray) -> float:
+    """Interquartile mean: the mean of the middle 50% of all scores (rliable's aggregate_iqm)."""
+    from rliable import metrics
+
+    return float(metrics.aggregate_iqm(scores))
+
+
+def interval_estimates(
+    matrices: dict[Hashable, np.ndarray], func: Callable[[np.ndarray], np.ndarray], reps: int, seed: int
+) -> dict[Hashable, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """Per key: (point, lower, upper) of func's outputs, with 95% stratified-bootstrap intervals."""
+    from rliable import library
+
+    with numpy_seeded(seed):
+        points, intervals = library.get_interval_estimates(matrices, func, reps=reps)
+    return {key: (np.atleast_1d(points[key]), intervals[key][0], intervals[key][1]) for key in matrices}
+
+
+def aggregates(matrices: dict[str, np.ndarray], reps: int, seed: int) -> pd.DataFrame:
+    """Per algorithm: IQM, median, mean and optimality gap (below 1) over its runs and tasks, each with a 95% CI.
+    Columns: algorithm, then for each aggregate `<name>`, `<name> lo`, `<name> hi`."""
+    from rliable import metrics
+
+    def func(x: np.ndarray) -> np.ndarray:
+        return np.array(
+            [
+                metrics.aggregate_iqm(x),
+                metrics.aggregate_median(x),
+                metrics.aggregate_mean(x),
+                metrics.aggregate_optimality_gap(x, 1.0),
+            ]
+        )
+
+    records = []
+    for algorithm, (point, lower, upper) in interval_estimates(matrices, func, reps, seed).items():
+        record: dict[str, object] = {"algorithm": algorithm}
+        for i, name in enumerate(AGGREGATES):
+            record |= {name: point[i], f"{name} lo": lower[i], f"{name} hi": upper[i]}
+        records.append(record)
+    return pd.DataFrame(records)
+
+
+def probability_of_improvement(matrices: dict[str, np.ndarray]) -> pd.DataFrame:
+    """P(X > Y): the probability that a run of row X scores higher than a run of column Y, averaged over tasks
+    (rliable's Mann-Whitney estimate); the diagonal is empty."""
+    from rliable import metrics
+
+    names = sorted(matrices)
+    table = pd.DataFrame(np.nan, index=pd.Index(names, name="algorithm"), columns=names)
+    for x in names:
+        for y in names:
+            if x != y:
+                table.loc[x, y] = metrics.probability_of_improvement(matrices[x], matrices[y])
+    return table
+
+
+def performance_profiles(
+    matrices: dict[str, np.ndarray], taus: np.ndarray, reps: int, seed: int
+) -> dict[str, tuple[np.ndarray, np.ndarray]]:
+    """Per algorithm: the fraction of runs scoring above each tau (len(taus)) and its 95% CI (2 x len(taus))."""
+    from rliable import library
+
+    with numpy_seeded(seed):
+        profiles, intervals = library.create_performance_profile(matrices, taus, reps=reps)
+    return {key: (profiles[key], intervals[key]) for key in matrices}
+
+
+def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per task, algorithm and evaluation step: median, q25 and q75 of the scaled return over every evaluation
+    episode of every seed (the paper's Figure 4)."""
+    grouped = rows.groupby(["task", "algorithm", "step"])["scaled_return"]
+    curves = pd.DataFrame({"median": grouped.median(), "q25": grouped.quantile(0.25), "q75": grouped.quantile(0.75)})
+    return curves.reset_index()
+
+
+def steps_to_threshold(curves: pd.DataFrame, threshold: float = THRESHOLD) -> pd.DataFrame:
+    """Per task and algorithm: the first evaluation step whose median scaled return reaches `threshold`, or NaN
+    if none does. `curves` as from learning_curves."""
+    reached = curves[curves["median"] >= threshold].groupby(["task", "algorithm"])["step"].min()
+    pairs = curves[["task", "algorithm"]].drop_duplicates().set_index(["task", "algorithm"]).index
+    return reached.reindex(pairs).rename("first step").reset_index()
+
+
+def final_scores(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per task and algorithm, at the last evaluation: median, q25 and q75 of the scaled return over all evaluation
+    episodes of all seeds (the paper's statistic), the seeds, the mean raw return, the step, the demonstrations
+    the algorithm saw (n trajectories, every k-th state) and whether it is privileged."""
+    grouped = last_evaluation(rows).groupby(["task", "algorithm"], sort=False)
+    table = pd.DataFrame(
+        {
+            "median": grouped["scaled_return"].median(),
+            "q25": grouped["scaled_return"].quantile(0.25),
+            "q75": grouped["scaled_return"].quantile(0.75),
+            "seeds": grouped["seed"].nunique(),
+            "return": grouped["return"].mean(),
+            "step": grouped["step"].max(),
+            "trajectories": grouped["trajectories"].first(),
+            "subsample": grouped["subsample"].first(),
+            "privileged": grouped["privileged"].first(),
+        }
+    )
+    return table.reset_index().sort_values(["task", "privileged", "algorithm"], ignore_index=True)
