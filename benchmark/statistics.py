@@ -74,7 +74,8 @@ def interval_estimates(
 
 
 def aggregates(matrices: dict[str, np.ndarray], reps: int, seed: int) -> pd.DataFrame:
-    """Per algorithm: IQM, median, mean and optimality gap (below 1) over its runs and tasks, each with a 95% CI.
+    """Per algorithm, each with a 95% CI: the IQM of all its run scores, the median over tasks of each task's mean
+    score, the mean, and the optimality gap (the mean shortfall below 1, the expert). rliable's definitions.
     Columns: algorithm, then for each aggregate `<name>`, `<name> lo`, `<name> hi`."""
     from rliable import metrics
 

@@ -1,0 +1,169 @@
+"""`bench report` and `bench compare` on results written by the store's own code: content, honesty, determinism,
+escaping, a real headless browser, and the regression gate."""
+
+from __future__ import annotations
+
+import os
+import shutil
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from benchmark import cli, report
+from benchmark.protocol import Algorithm
+from benchmark.registry import register
+from benchmark.scheduler import run_suite
+from benchmark.spec import load_suite
+
+HOSTILE = "<script>window.__xss=1</script>"
+
+
+@register("test-html-crash")
+class HtmlCrash(Algorithm):
+    """Fails with HTML in its error message."""
+
+    def learn(self) -> None:
+        raise RuntimeError('<img src=x onerror="window.__xss=2">')
+
+    def predict(self, observations):  # type: ignore[no-untyped-def]
+        raise AssertionError("never evaluated")
+
+
+SUITE = f"""\
+name: report-test
+seeds: 2
+evaluation: {{every: 200, episodes: 2}}
+tasks:
+  - {{domain: mountain-car, budget: 400, demonstrations: {{trajectories: 1, subsample: 10}}}}
+algorithms:
+  random: {{}}
+  expert: {{}}
+  test-greedy: {{}}
+  "{HOSTILE}": {{algorithm: random}}
+  test-html-crash: {{}}
+"""
+
+
+@pytest.fixture(scope="module")
+def results(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("report")
+    (folder / "suite.yaml").write_text(SUITE)
+    run_suite(load_suite(folder / "suite.yaml"), folder / "results", executor="serial")
+    return folder / "results"
+
+
+@pytest.fixture(scope="module")
+def rendered(results: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    out = tmp_path_factory.mktemp("rendered")
+    report.render(report.build(results, reps=200, generated="fixed"), out)
+    return out
+
+
+def test_the_report_has_every_table_and_figure_and_names_what_failed(rendered: Path) -> None:
+    text = (rendered / "report.md").read_text()
+    for heading in (
+        "## Final scores",
+        "## Learning curves",
+        "## Across tasks",
+        "## Sample efficiency",
+        "## Provenance",
+    ):
+        assert heading in text
+    assert "| mountain-car n1 k10 | expert\\* | n1 k10 | 400 |" in text  # privileged, marked
+    assert "**failed** mountain-car n1 k10 test-html-crash seed 0: RuntimeError: &lt;img" in text
+    assert "test-html-crash" not in text.split("## Final scores")[1].split("## Learning curves")[0]
+    figures = sorted(p.name for p in (rendered / "figures").iterdir())
+    assert figures == [
+        "curves-mountain-car-n1-k10.png",
+        "curves-mountain-car-n1-k10.svg",
+        "performance-profile.png",
+        "performance-profile.svg",
+    ]
+    assert "(figures/curves-mountain-car-n1-k10.png)" in text
+    assert len(pd.read_parquet(rendered / "rows.parquet")) == 4 * 2 * 2 * 2  # algorithms x seeds x evals x episodes
+
+
+def test_same_results_and_seed_give_identical_files(results: Path, rendered: Path, tmp_path: Path) -> None:
+    report.render(report.build(results, reps=200, generated="fixed"), tmp_path)
+    files = sorted(p.relative_to(rendered) for p in rendered.rglob("*") if p.is_file())
+    assert files == sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
+    for name in files:
+        assert (rendered / name).read_bytes() == (tmp_path / name).read_bytes(), name
+
+
+def test_names_and_errors_are_escaped(rendered: Path) -> None:
+    page = (rendered / "report.html").read_text()
+    assert HOSTILE not in page and "<img src=x" not in page
+    assert "&lt;script&gt;window.__xss=1&lt;/script&gt;" in page
+    assert HOSTILE not in (rendered / "report.md").read_text()
+
+
+def chromium() -> str | None:
+    path = shutil.which("chromium")
+    if path is None and os.environ.get("BENCH_REQUIRE_BROWSER"):
+        pytest.fail("BENCH_REQUIRE_BROWSER is set but chromium is not installed")
+    return path
+
+
+def test_the_html_report_renders_in_a_headless_browser(rendered: Path, tmp_path: Path) -> None:
+    executable = chromium()
+    if executable is None:
+        pytest.skip("Debian's chromium is not installed (apt-get install chromium); CI installs it")
+    from playwright.sync_api import sync_playwright
+
+    flags = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
+             "--disable-sync", "--no-first-run", "--disable-quic"]  # fmt: skip
+    console, requests, dialogs = [], [], []
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=executable, args=flags)
+        page = browser.new_page()
+        page.on("console", lambda message: console.append((message.type, message.text)))
+        page.on("pageerror", lambda error: console.append(("pageerror", str(error))))
+        page.on("request", lambda request: requests.append(request.url))
+        page.on("dialog", lambda dialog: (dialogs.append(dialog.message), dialog.dismiss()))
+        page.goto((rendered / "report.html").as_uri())
+        images = page.evaluate("Array.from(document.images, i => [i.complete, i.naturalWidth])")
+        injected = page.evaluate("window.__xss")
+        page.screenshot(path=tmp_path / "report.png", full_page=True)
+        browser.close()
+    assert [kind for kind, _ in console if kind in ("error", "pageerror")] == []
+    assert len(images) == 2 and all(complete and width > 0 for complete, width in images)
+    assert injected is None and dialogs == []
+    assert all(url.startswith(("file:", "data:")) for url in requests)  # self-contained: no network fetch
+    assert (tmp_path / "report.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_the_gate_passes_equal_results_and_fails_a_planted_regression(rendered: Path, tmp_path: Path) -> None:
+    baseline = rendered / "rows.parquet"
+    assert cli.main(["compare", str(baseline), str(baseline), "--reps", "200"]) == 0
+    rows = pd.read_parquet(baseline)
+    worse = rows.copy()
+    worse.loc[worse["algorithm"] == "expert", "scaled_return"] -= 0.5
+    worse.to_parquet(tmp_path / "worse.parquet")
+    assert cli.main(["compare", str(baseline), str(tmp_path / "worse.parquet"), "--reps", "200"]) == 1
+    # a drop within the threshold passes
+    slightly = rows.copy()
+    slightly.loc[slightly["algorithm"] == "expert", "scaled_return"] -= 0.05
+    slightly.to_parquet(tmp_path / "slightly.parquet")
+    assert cli.main(["compare", str(baseline), str(tmp_path / "slightly.parquet"), "--reps", "200"]) == 0
+    # a result that disappeared fails
+    rows[rows["algorithm"] != "test-greedy"].to_parquet(tmp_path / "missing.parquet")
+    assert cli.main(["compare", str(baseline), str(tmp_path / "missing.parquet"), "--reps", "200"]) == 1
+
+
+def test_compare_names_which_pair_regressed(rendered: Path) -> None:
+    from benchmark.compare import compare
+
+    rows = pd.read_parquet(rendered / "rows.parquet")
+    worse = rows.copy()
+    worse.loc[worse["algorithm"] == "expert", "scaled_return"] -= 0.5
+    table = compare(rows, worse, reps=200).set_index("algorithm")
+    assert table.loc["expert", "verdict"] == "regression"
+    assert table.loc["expert", "change"] == pytest.approx(-0.5)
+    assert (table.drop(index="expert")["verdict"] == "ok").all()
+
+
+def test_report_of_an_empty_folder_is_a_clean_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["report", str(tmp_path)]) == 2
+    assert "no finished jobs to report" in capsys.readouterr().err
