@@ -161,8 +161,9 @@ def format_key(loc: Loc) -> str:
 
 def _compose_with_lines(text: str, file: str) -> tuple[Any, dict[Loc, int]]:
     """Safe-load YAML and map every key path to its 1-based line. Duplicate keys are refused."""
-    loader = yaml.SafeLoader(text)
+    loader = None
     try:
+        loader = yaml.SafeLoader(text)  # refuses control characters already here
         node = loader.get_single_node()
         if node is None:
             return None, {}
@@ -192,7 +193,8 @@ def _compose_with_lines(text: str, file: str) -> tuple[Any, dict[Loc, int]]:
         line = mark.line + 1 if mark else None
         raise SuiteError([Problem(file, line, "", f"not valid YAML: {getattr(error, 'problem', error)}")]) from None
     finally:
-        loader.dispose()
+        if loader is not None:
+            loader.dispose()
 
 
 def _document_loc(data: Any, loc: Loc, missing: bool) -> Loc:
