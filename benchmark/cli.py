@@ -12,8 +12,10 @@ from rich.text import Text
 
 from benchmark import datasets, registry, spec
 from benchmark.domains import PAPER_DOMAINS, DomainError
+from benchmark.executors import EXECUTORS, ExecutorError
 from benchmark.report import ReportError
 from benchmark.scheduler import compact_table
+from benchmark.store import StoreLocked
 
 console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
 USER_ERRORS = (
@@ -23,6 +25,8 @@ USER_ERRORS = (
     registry.RegistryError,
     FileNotFoundError,
     ReportError,
+    StoreLocked,
+    ExecutorError,
 )
 
 
@@ -43,11 +47,13 @@ def _parser() -> argparse.ArgumentParser:
         help="run every job of a suite that is not done yet",
         formatter_class=raw,
         epilog="examples:\n  bench run smoke\n  bench run my-suite.yaml --results out/ --workers 2\n"
-        "  bench run smoke --executor serial    # in-process, for debugging",
+        "  bench run smoke --executor serial    # in-process, for debugging\n"
+        "  bench run paper --executor ray --address auto    # on a running Ray cluster",
     )
     run.add_argument("suite", help="a suite file, or the name of a built-in suite (bench list suites)")
     run.add_argument("--results", type=Path, help="results folder (default: results/<suite name>/)")
-    run.add_argument("--executor", choices=("serial", "process"), default="process")
+    run.add_argument("--executor", choices=EXECUTORS, default="process")
+    run.add_argument("--address", help="Ray cluster address for --executor ray (default: start a local Ray)")
     run.add_argument("--workers", type=int, default=2, help="worker processes of the process executor (default 2)")
     run.add_argument("--report", type=Path, help="report folder (default: <results>/_report/)")
     run.add_argument("--no-report", action="store_true", help="do not render a report at the end")
@@ -148,7 +154,7 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     suite = spec.load_suite(args.suite)
     results = args.results or Path("results") / suite.name
-    summary = run_suite(suite, results, args.executor, args.workers, console=console)
+    summary = run_suite(suite, results, args.executor, args.workers, console=console, address=args.address)
     rows = Store(results).rows()
     console.print(score_table(rows, f"{suite.name}: final scaled return (0 = random, 1 = expert)"))
     console.print(

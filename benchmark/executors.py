@@ -1,48 +1,85 @@
-"""Executors run jobs and hand outcomes back to the driver as each finishes; they never write results themselves."""
+"""Executors run jobs and hand outcomes back to the driver as each finishes; they never write results themselves.
+
+    serial   in this process, one after another (debugging, tests)
+    process  a pebble pool of worker processes on this machine, one torch/BLAS thread each
+    ray      one Ray task per job on a Ray cluster (optional extra: pip install cbirl-bench[ray])
+
+Every executor enforces the suite's per-job timeout the same way, inside the job (`execute`), and records a job
+whose worker died (killed, out of memory) as failed after `retries` reruns, so one lost worker costs one job.
+"""
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import threading
 import time
 import traceback
 from collections.abc import Iterator
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, wait
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from benchmark.harness import JobOutcome, run_job
-from benchmark.spec import Job
+from benchmark.spec import ExecutionSpec, Job
 
-EXECUTORS = ("serial", "process")
+EXECUTORS = ("serial", "process", "ray")
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
 
 
-def execute(job: Job, dataset_root: Path | None = None) -> JobOutcome:
-    """Run a job; any exception becomes a failed outcome with its traceback, so the suite goes on."""
+class JobTimeout(Exception):
+    """Raised inside a job that ran past the suite's execution.timeout."""
+
+
+@contextmanager
+def time_limit(seconds: float | None) -> Iterator[None]:
+    """Raise JobTimeout in this (main) thread after `seconds`. A job is stopped at its next Python bytecode: one
+    stuck for long inside a single native call is stopped only when that call returns."""
+    if seconds is None or threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def expire(signum: int, frame: Any) -> None:
+        raise JobTimeout(f"stopped after the suite's per-job timeout of {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def failed(job: Job, error: str, started: float, tb: str | None = None) -> JobOutcome:
+    return JobOutcome(job, "failed", error=error, traceback=tb, started=started, finished=time.time())
+
+
+def execute(job: Job, dataset_root: Path | None = None, timeout: float | None = None) -> JobOutcome:
+    """Run a job; any exception, a timeout included, becomes a failed outcome with its traceback."""
     started = time.time()
     try:
-        return run_job(job, dataset_root)
+        with time_limit(timeout):
+            return run_job(job, dataset_root)
     except Exception as error:
-        return JobOutcome(
-            job,
-            "failed",
-            error=f"{type(error).__name__}: {error}",
-            traceback=traceback.format_exc(),
-            started=started,
-            finished=time.time(),
-        )
+        return failed(job, f"{type(error).__name__}: {error}", started, traceback.format_exc())
 
 
-def run_serial(jobs: list[Job], dataset_root: Path | None = None) -> Iterator[JobOutcome]:
+def run_serial(
+    jobs: list[Job], dataset_root: Path | None = None, execution: ExecutionSpec | None = None
+) -> Iterator[JobOutcome]:
     """In this process, one after another: for tests and debugging."""
+    timeout = execution.timeout if execution else None
     for job in jobs:
-        yield execute(job, dataset_root)
+        yield execute(job, dataset_root, timeout)
 
 
 def _init_worker(driver_pid: int) -> None:
     os.environ.update(ONE_THREAD)
     threading.Thread(target=_exit_when_orphaned, args=(driver_pid,), daemon=True).start()
+    import stable_baselines3  # noqa: F401  (imported once per worker, not within the first job's time limit)
 
 
 def _exit_when_orphaned(driver_pid: int) -> None:
@@ -52,32 +89,95 @@ def _exit_when_orphaned(driver_pid: int) -> None:
     os._exit(1)
 
 
-def run_process(jobs: list[Job], workers: int, dataset_root: Path | None = None) -> Iterator[JobOutcome]:
-    """A pool of `workers` processes, one job each at a time, one torch/BLAS thread each."""
-    # The thread limits must be in the environment before a worker imports torch or numpy; spawned workers inherit it.
+@contextmanager
+def one_thread_environment() -> Iterator[None]:
+    """The thread limits must be in the environment before a worker imports torch or numpy; workers inherit it."""
     saved = {k: os.environ.get(k) for k in ONE_THREAD}
     os.environ.update(ONE_THREAD)
-    context = multiprocessing.get_context("spawn")
-    pool = ProcessPoolExecutor(workers, mp_context=context, initializer=_init_worker, initargs=(os.getpid(),))
     try:
-        futures = {pool.submit(execute, job, dataset_root): job for job in jobs}
-        for future in as_completed(futures):
-            try:
-                yield future.result()
-            except Exception as error:  # the worker died (killed, out of memory): record it, go on
-                job = futures[future]
-                yield JobOutcome(
-                    job,
-                    "failed",
-                    error=f"worker died: {type(error).__name__}: {error}",
-                    started=time.time(),
-                    finished=time.time(),
-                )
+        yield
     finally:
-        # On Ctrl-C or an early close, drop the jobs not started yet; the ones running finish or die with the pool.
-        pool.shutdown(wait=True, cancel_futures=True)
         for key, value in saved.items():
             if value is None:
                 os.environ.pop(key, None)
             else:
                 os.environ[key] = value
+
+
+def run_process(
+    jobs: list[Job], workers: int, dataset_root: Path | None = None, execution: ExecutionSpec | None = None
+) -> Iterator[JobOutcome]:
+    """A pool of `workers` processes, one job each at a time. pebble rather than concurrent.futures: a worker that
+    dies there breaks the whole pool and fails every pending job; pebble replaces the worker and fails one."""
+    from pebble import ProcessExpired, ProcessPool
+
+    execution = execution or ExecutionSpec()
+    with one_thread_environment():
+        pool = ProcessPool(
+            workers, initializer=_init_worker, initargs=(os.getpid(),), context=multiprocessing.get_context("spawn")
+        )
+    try:
+        attempts: dict[Future, tuple[Job, int, float]] = {}
+
+        def submit(job: Job, attempt: int) -> None:
+            future = pool.schedule(execute, args=(job, dataset_root, execution.timeout))
+            attempts[future] = (job, attempt, time.time())
+
+        for job in jobs:
+            submit(job, 0)
+        while attempts:
+            finished, _ = wait(list(attempts), return_when=FIRST_COMPLETED)
+            for future in finished:
+                job, attempt, submitted = attempts.pop(future)
+                try:
+                    yield future.result()
+                except ProcessExpired as error:
+                    if attempt < execution.retries:
+                        submit(job, attempt + 1)
+                    else:
+                        yield failed(job, f"worker died {attempt + 1} times (last: {error})", submitted)
+    finally:
+        # Done, Ctrl-C or the driver closing early: stop the workers; their jobs are not stored and will rerun.
+        pool.stop()
+        pool.join()
+
+
+def run_ray(
+    jobs: list[Job], address: str | None, dataset_root: Path | None = None, execution: ExecutionSpec | None = None
+) -> Iterator[JobOutcome]:
+    """One Ray task per job, reserving the suite's cpus and gpus; outcomes come back to the driver as each finishes
+    (ray.wait), so the driver alone writes results. Ray reruns a task whose worker died up to `retries` times."""
+    try:
+        import ray
+    except ImportError:
+        raise ExecutorError("the ray executor needs Ray: pip install 'cbirl-bench[ray]'") from None
+    execution = execution or ExecutionSpec()
+    started_ray = not ray.is_initialized()
+    if started_ray:
+        with one_thread_environment():  # local workers inherit it; a cluster's workers get it from runtime_env
+            ray.init(
+                address=address,
+                include_dashboard=False,
+                log_to_driver=False,
+                runtime_env={"env_vars": ONE_THREAD},
+            )
+    remote = ray.remote(num_cpus=execution.cpus, num_gpus=execution.gpus, max_retries=execution.retries)(execute)
+    pending = {remote.remote(job, dataset_root, execution.timeout): (job, time.time()) for job in jobs}
+    try:
+        while pending:
+            finished, _ = ray.wait(list(pending), num_returns=1)
+            for ref in finished:
+                job, submitted = pending.pop(ref)
+                try:
+                    yield ray.get(ref)
+                except ray.exceptions.RayError as error:  # the worker died more than `retries` times
+                    yield failed(job, f"ray: {type(error).__name__}: {str(error).splitlines()[0]}", submitted)
+    finally:
+        for ref in pending:
+            ray.cancel(ref, force=True)
+        if started_ray:
+            ray.shutdown()
+
+
+class ExecutorError(Exception):
+    """An executor that cannot start (e.g. Ray not installed): a user error, printed without a traceback."""

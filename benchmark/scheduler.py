@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -14,7 +15,7 @@ from rich.table import Table
 from rich.text import Text
 
 from benchmark import registry
-from benchmark.executors import run_process, run_serial
+from benchmark.executors import run_process, run_ray, run_serial
 from benchmark.spec import Suite
 from benchmark.statistics import final_scores
 from benchmark.store import Store
@@ -35,12 +36,30 @@ def run_suite(
     workers: int = 2,
     dataset_root: Path | None = None,
     console: Console | None = None,
+    address: str | None = None,
 ) -> RunSummary:
-    """Run every job of `suite` not yet done in `results`; failed and missing jobs are (re)run."""
+    """Run every job of `suite` not yet done in `results`; failed and missing jobs are (re)run. One run at a time
+    per results folder (a lock); unreadable result files are set aside and their jobs rerun."""
     console = console or Console(soft_wrap=True)
     store = Store(results)
+    with store.lock():
+        return _run_locked(suite, store, executor, workers, dataset_root, console, address)
+
+
+def _run_locked(
+    suite: Suite,
+    store: Store,
+    executor: str,
+    workers: int,
+    dataset_root: Path | None,
+    console: Console,
+    address: str | None,
+) -> RunSummary:
+    results = store.root
     jobs = list(suite.jobs)
     store.remove_partial_files()
+    for path in store.set_aside_corrupt():
+        console.print(f"[yellow]unreadable, set aside[/] {path} -> {results / '_corrupt'}; its job reruns")
     store.write_plan(jobs)
     moved = store.set_aside_superseded({job.id for job in jobs})
     if moved:
@@ -54,10 +73,16 @@ def run_suite(
         f"{len(todo)} to run with the {executor} executor -> {results}"
     )
     privileged = {name: registry.get(e.algorithm or name).privileged() for name, e in suite.spec.algorithms.items()}
-    outcomes = run_serial(todo, dataset_root) if executor == "serial" else run_process(todo, workers, dataset_root)
+    execution = suite.spec.execution
+    if executor == "serial":
+        outcomes = run_serial(todo, dataset_root, execution)
+    elif executor == "process":
+        outcomes = run_process(todo, workers, dataset_root, execution)
+    else:
+        outcomes = run_ray(todo, address, dataset_root, execution)
     done = failed = 0
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
-    with Progress(*columns, console=console, transient=True) as progress:
+    with Progress(*columns, console=console, transient=True) as progress, contextlib.closing(outcomes):
         bar = progress.add_task(suite.name, total=len(todo))
         for outcome in outcomes:
             store.write(outcome, privileged[outcome.job.spec["algorithm"]])

@@ -26,7 +26,17 @@ from pathlib import Path
 from typing import Any
 
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, PositiveInt, ValidationError, field_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    NonNegativeFloat,
+    NonNegativeInt,
+    PositiveFloat,
+    PositiveInt,
+    ValidationError,
+    field_validator,
+)
 
 from benchmark import datasets, registry
 from benchmark.domains import DomainError, get_domain
@@ -76,10 +86,24 @@ class AlgorithmSpec(Strict):
     demonstrations: DemonstrationOverride = DemonstrationOverride()
 
 
+class ExecutionSpec(Strict):
+    """How jobs run; not part of a job's identity (changing it reruns nothing)."""
+
+    timeout: PositiveFloat | None = None
+    """Seconds a job may run before it is stopped and recorded as failed (none: no limit)."""
+    retries: NonNegativeInt = 1
+    """Reruns of a job whose worker process died (killed, out of memory) before it is recorded as failed."""
+    cpus: PositiveFloat = 1.0
+    """CPUs a job reserves on a Ray cluster."""
+    gpus: NonNegativeFloat = 0.0
+    """GPUs a job reserves on a Ray cluster."""
+
+
 class SuiteSpec(Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
     seeds: PositiveInt | list[int] = 3
     evaluation: EvaluationSpec = EvaluationSpec()
+    execution: ExecutionSpec = ExecutionSpec()
     tasks: list[TaskSpec] = Field(min_length=1)
     algorithms: dict[str, AlgorithmSpec] = Field(min_length=1)
 

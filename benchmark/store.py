@@ -12,9 +12,14 @@ at any point leaves either a complete file or none, and at worst a rerun repeats
 
 from __future__ import annotations
 
+import fcntl
 import json
 import os
+import socket
 import tempfile
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +64,10 @@ def _write_atomically(table: pa.Table, path: Path) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+class StoreLocked(Exception):
+    """A second run on a results folder in use: a user error, printed without a traceback."""
 
 
 class Store:
@@ -127,6 +136,42 @@ class Store:
             **provenance,
         }
         _write_atomically(pa.Table.from_pylist([record]), self.record_path(job.id))
+
+    @contextmanager
+    def lock(self) -> Iterator[None]:
+        """Hold `_lock` while a run writes here; a second run is refused (StoreLocked). flock, not a marker file:
+        the kernel releases it when its process dies, however it dies, so a stale lock never blocks a rerun."""
+        self.root.mkdir(parents=True, exist_ok=True)
+        path = self.root / "_lock"
+        with open(path, "a+") as handle:
+            try:
+                fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                handle.seek(0)
+                holder = handle.read().strip() or "another process"
+                raise StoreLocked(f"{self.root}: another `bench run` is writing these results ({holder})") from None
+            handle.seek(0)
+            handle.truncate()
+            handle.write(f"pid {os.getpid()} on {socket.gethostname()}, since {time.strftime('%Y-%m-%d %H:%M:%S')}")
+            handle.flush()
+            try:
+                yield
+            finally:
+                fcntl.flock(handle, fcntl.LOCK_UN)
+
+    def set_aside_corrupt(self) -> list[Path]:
+        """Move result files that parquet cannot read (truncated, overwritten) to `_corrupt/`; their jobs then count
+        as not done and rerun. Returns the moved files."""
+        moved = []
+        for path in sorted([*self.root.glob("*.parquet"), *self.jobs_dir.glob("*.parquet")]):
+            try:
+                pq.read_table(path)
+            except Exception:  # pyarrow raises several types for damaged files
+                target = self.root / "_corrupt" / path.relative_to(self.root)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(path, target)
+                moved.append(path)
+        return moved
 
     def remove_partial_files(self) -> int:
         """Delete temporary files a killed driver left behind; returns how many."""
