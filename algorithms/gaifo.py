@@ -27,7 +27,7 @@ import torch
 from pydantic import Field
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from algorithms.sb3 import LearnerParams, make_learner, make_vec_env
+from algorithms.sb3 import LearnerParams, learner_state, load_learner_state, make_learner, make_vec_env
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
 
@@ -71,6 +71,22 @@ def off_policy(learner: Any) -> bool:
     from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 
     return isinstance(learner, OffPolicyAlgorithm)
+
+
+def adversarial_state(trainer: Any) -> dict[str, Any]:
+    """The learner, the discriminator and its optimiser; imitation's buffer of the last round's agent samples is
+    not kept (the first round after a resume refills it)."""
+    return {
+        "learner": learner_state(trainer.gen_algo),
+        "discriminator": trainer._reward_net.state_dict(),
+        "optimizer": trainer._disc_opt.state_dict(),
+    }
+
+
+def load_adversarial_state(trainer: Any, state: dict[str, Any], steps_used: int) -> None:
+    load_learner_state(trainer.gen_algo, state["learner"], steps_used)
+    trainer._reward_net.load_state_dict(state["discriminator"])
+    trainer._disc_opt.load_state_dict(state["optimizer"])
 
 
 def relabel_replay_buffer(trainer: Any) -> None:
@@ -194,6 +210,12 @@ class GAIfO(Algorithm):
 
     def learn(self) -> None:
         train_adversarially(self.trainer)
+
+    def state(self) -> dict[str, Any]:
+        return adversarial_state(self.trainer)
+
+    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
+        load_adversarial_state(self.trainer, state, steps_used)
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         # The policy's extractor reads only the current state, so the history half may be anything: repeat s_t.

@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
-from algorithms.sb3 import LearnerParams, make_learner, make_vec_env
+from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
 from benchmark.protocol import Algorithm, Capability
 from benchmark.registry import register
 
@@ -51,7 +53,13 @@ class ReinforcementLearning(Algorithm):
         self.model = make_learner(self.params, make_vec_env(context.make_env, self.params.n_envs), context.seed)
 
     def learn(self) -> None:
-        self.model.learn(total_timesteps=self.context.budget)
+        learn_rest(self.model, self.context.budget)
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         return self.model.predict(observations, deterministic=True)[0]
+
+    def state(self) -> dict[str, Any]:
+        return learner_state(self.model)
+
+    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
+        load_learner_state(self.model, state, steps_used)

@@ -57,6 +57,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--workers", type=int, default=2, help="worker processes of the process executor (default 2)")
     run.add_argument("--report", type=Path, help="report folder (default: <results>/_report/)")
     run.add_argument("--no-report", action="store_true", help="do not render a report at the end")
+    run.add_argument("--keep-checkpoints", action="store_true", help="keep finished jobs' checkpoints")
 
     report = sub.add_parser(
         "report",
@@ -154,7 +155,15 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     suite = spec.load_suite(args.suite)
     results = args.results or Path("results") / suite.name
-    summary = run_suite(suite, results, args.executor, args.workers, console=console, address=args.address)
+    summary = run_suite(
+        suite,
+        results,
+        args.executor,
+        args.workers,
+        console=console,
+        address=args.address,
+        keep_checkpoints=args.keep_checkpoints,
+    )
     rows = Store(results).rows()
     console.print(score_table(rows, f"{suite.name}: final scaled return (0 = random, 1 = expert)"))
     console.print(

@@ -57,23 +57,29 @@ def failed(job: Job, error: str, started: float, tb: str | None = None) -> JobOu
     return JobOutcome(job, "failed", error=error, traceback=tb, started=started, finished=time.time())
 
 
-def execute(job: Job, dataset_root: Path | None = None, timeout: float | None = None) -> JobOutcome:
-    """Run a job; any exception, a timeout included, becomes a failed outcome with its traceback."""
+def execute(
+    job: Job, dataset_root: Path | None = None, timeout: float | None = None, checkpoints: Path | None = None
+) -> JobOutcome:
+    """Run a job, checkpointing it under `checkpoints/<job id>.pt`; any exception, a timeout included, becomes a
+    failed outcome with its traceback."""
     started = time.time()
     try:
         with time_limit(timeout):
-            return run_job(job, dataset_root)
+            return run_job(job, dataset_root, checkpoints / f"{job.id}.pt" if checkpoints else None)
     except Exception as error:
         return failed(job, f"{type(error).__name__}: {error}", started, traceback.format_exc())
 
 
 def run_serial(
-    jobs: list[Job], dataset_root: Path | None = None, execution: ExecutionSpec | None = None
+    jobs: list[Job],
+    dataset_root: Path | None = None,
+    execution: ExecutionSpec | None = None,
+    checkpoints: Path | None = None,
 ) -> Iterator[JobOutcome]:
     """In this process, one after another: for tests and debugging."""
     timeout = execution.timeout if execution else None
     for job in jobs:
-        yield execute(job, dataset_root, timeout)
+        yield execute(job, dataset_root, timeout, checkpoints)
 
 
 def _init_worker(driver_pid: int) -> None:
@@ -105,7 +111,11 @@ def one_thread_environment() -> Iterator[None]:
 
 
 def run_process(
-    jobs: list[Job], workers: int, dataset_root: Path | None = None, execution: ExecutionSpec | None = None
+    jobs: list[Job],
+    workers: int,
+    dataset_root: Path | None = None,
+    execution: ExecutionSpec | None = None,
+    checkpoints: Path | None = None,
 ) -> Iterator[JobOutcome]:
     """A pool of `workers` processes, one job each at a time. pebble rather than concurrent.futures: a worker that
     dies there breaks the whole pool and fails every pending job; pebble replaces the worker and fails one."""
@@ -120,7 +130,7 @@ def run_process(
         attempts: dict[Future, tuple[Job, int, float]] = {}
 
         def submit(job: Job, attempt: int) -> None:
-            future = pool.schedule(execute, args=(job, dataset_root, execution.timeout))
+            future = pool.schedule(execute, args=(job, dataset_root, execution.timeout, checkpoints))
             attempts[future] = (job, attempt, time.time())
 
         for job in jobs:
@@ -143,10 +153,16 @@ def run_process(
 
 
 def run_ray(
-    jobs: list[Job], address: str | None, dataset_root: Path | None = None, execution: ExecutionSpec | None = None
+    jobs: list[Job],
+    address: str | None,
+    dataset_root: Path | None = None,
+    execution: ExecutionSpec | None = None,
+    checkpoints: Path | None = None,
 ) -> Iterator[JobOutcome]:
     """One Ray task per job, reserving the suite's cpus and gpus; outcomes come back to the driver as each finishes
-    (ray.wait), so the driver alone writes results. Ray reruns a task whose worker died up to `retries` times."""
+    (ray.wait), so the driver alone writes results. Ray reruns a task whose worker died up to `retries` times.
+    Checkpoints are written where the worker runs: on a cluster, resuming needs the results folder on a filesystem
+    every node sees."""
     try:
         import ray
     except ImportError:
@@ -162,7 +178,7 @@ def run_ray(
                 runtime_env={"env_vars": ONE_THREAD},
             )
     remote = ray.remote(num_cpus=execution.cpus, num_gpus=execution.gpus, max_retries=execution.retries)(execute)
-    pending = {remote.remote(job, dataset_root, execution.timeout): (job, time.time()) for job in jobs}
+    pending = {remote.remote(job, dataset_root, execution.timeout, checkpoints): (job, time.time()) for job in jobs}
     try:
         while pending:
             finished, _ = ray.wait(list(pending), num_returns=1)

@@ -92,10 +92,16 @@ class JobOutcome:
     finished: float = 0.0
     train_seconds: float = 0.0
     eval_seconds: float = 0.0
+    resumed_from: int = 0  # env steps a checkpoint had already done (0: started afresh)
 
 
-def run_job(job: Job, dataset_root: Path | None = None) -> JobOutcome:
-    """Train one algorithm on one task for its budget, evaluating on schedule; rows are one per evaluation episode."""
+def run_job(job: Job, dataset_root: Path | None = None, checkpoint: Path | None = None) -> JobOutcome:
+    """Train one algorithm on one task for its budget, evaluating on schedule; rows are one per evaluation episode.
+
+    With `checkpoint`, a resumable algorithm's state is saved there at every evaluation before the last, and a job
+    that finds one continues from it: the evaluations already done are kept, not repeated.
+    """
+    from benchmark import checkpoints as saved
     from benchmark import registry
 
     started = time.time()
@@ -135,6 +141,8 @@ def run_job(job: Job, dataset_root: Path | None = None) -> JobOutcome:
                     "wall_time": time.time() - started,
                 }
             )
+        if checkpoint is not None and step < budget and (state := algorithm.state()) is not None:  # type: ignore[union-attr]
+            saved.save(checkpoint, job.id, counter.used, rows, state)
 
     counter = StepCounter(budget, checkpoints, on_checkpoint)
     probe = domain.make()
@@ -150,6 +158,13 @@ def run_job(job: Job, dataset_root: Path | None = None) -> JobOutcome:
         expert_policy=experts.expert_policy(dataset, domain) if Capability.EXPERT_POLICY in capabilities else None,
     )
     algorithm = cls(context)
+    resumed = saved.load(checkpoint, job.id) if checkpoint is not None else None
+    if resumed is not None:
+        algorithm.load_state(resumed["algorithm"], resumed["steps"])
+        rows.extend(resumed["rows"])
+        counter.used = resumed["steps"]
+        counter.checkpoints = [c for c in counter.checkpoints if c > counter.used]
+        saved.restore_random_states(resumed["random"])
     with contextlib.suppress(BudgetExhausted):
         algorithm.learn()
     # An algorithm that stopped early (or never steps, like `random`) is evaluated at every remaining checkpoint.
@@ -164,4 +179,5 @@ def run_job(job: Job, dataset_root: Path | None = None) -> JobOutcome:
         finished=finished,
         train_seconds=finished - started - eval_seconds,
         eval_seconds=eval_seconds,
+        resumed_from=resumed["steps"] if resumed else 0,
     )

@@ -20,7 +20,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
 from enum import StrEnum
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -85,3 +85,14 @@ class Algorithm(ABC):
     @abstractmethod
     def predict(self, observations: np.ndarray) -> np.ndarray:
         """Deterministic actions, num_envs x [act_dim], for observations, num_envs x obs_dim."""
+
+    def state(self) -> dict[str, Any] | None:
+        """Everything needed to continue training from this point, as tensors, numbers, strings and dicts or lists
+        of them (checkpoints load with torch's weights_only); None (the default) if the algorithm cannot resume,
+        in which case an interrupted job restarts from scratch."""
+        return None
+
+    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
+        """Continue from `state()`'s output; `steps_used` env steps of the budget are already spent, and learn()
+        must only use the rest."""
+        raise NotImplementedError(f"{type(self).__name__} cannot resume from a checkpoint")

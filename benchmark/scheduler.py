@@ -37,13 +37,14 @@ def run_suite(
     dataset_root: Path | None = None,
     console: Console | None = None,
     address: str | None = None,
+    keep_checkpoints: bool = False,
 ) -> RunSummary:
     """Run every job of `suite` not yet done in `results`; failed and missing jobs are (re)run. One run at a time
     per results folder (a lock); unreadable result files are set aside and their jobs rerun."""
     console = console or Console(soft_wrap=True)
     store = Store(results)
     with store.lock():
-        return _run_locked(suite, store, executor, workers, dataset_root, console, address)
+        return _run_locked(suite, store, executor, workers, dataset_root, console, address, keep_checkpoints)
 
 
 def _run_locked(
@@ -54,6 +55,7 @@ def _run_locked(
     dataset_root: Path | None,
     console: Console,
     address: str | None,
+    keep_checkpoints: bool,
 ) -> RunSummary:
     results = store.root
     jobs = list(suite.jobs)
@@ -73,26 +75,29 @@ def _run_locked(
         f"{len(todo)} to run with the {executor} executor -> {results}"
     )
     privileged = {name: registry.get(e.algorithm or name).privileged() for name, e in suite.spec.algorithms.items()}
-    execution = suite.spec.execution
+    execution, checkpoints = suite.spec.execution, store.checkpoints_dir
     if executor == "serial":
-        outcomes = run_serial(todo, dataset_root, execution)
+        outcomes = run_serial(todo, dataset_root, execution, checkpoints)
     elif executor == "process":
-        outcomes = run_process(todo, workers, dataset_root, execution)
+        outcomes = run_process(todo, workers, dataset_root, execution, checkpoints)
     else:
-        outcomes = run_ray(todo, address, dataset_root, execution)
+        outcomes = run_ray(todo, address, dataset_root, execution, checkpoints)
     done = failed = 0
     columns = (TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn())
     with Progress(*columns, console=console, transient=True) as progress, contextlib.closing(outcomes):
         bar = progress.add_task(suite.name, total=len(todo))
         for outcome in outcomes:
             store.write(outcome, privileged[outcome.job.spec["algorithm"]])
+            if outcome.status == "done" and not keep_checkpoints:
+                store.checkpoint_path(outcome.job.id).unlink(missing_ok=True)
             seconds = outcome.finished - outcome.started
+            resumed = f", resumed at step {outcome.resumed_from}" if outcome.resumed_from else ""
             if outcome.status == "done":
                 done += 1
                 final = [r["scaled_return"] for r in outcome.rows if r["step"] == outcome.job.spec["budget"]]
                 console.print(
                     f"[green]done[/]   {outcome.job.label}: final scaled return {np.median(final):.3f} "
-                    f"(median), {seconds:.1f} s"
+                    f"(median), {seconds:.1f} s{resumed}"
                 )
             else:
                 failed += 1

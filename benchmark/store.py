@@ -74,6 +74,10 @@ class Store:
     def __init__(self, root: Path) -> None:
         self.root = Path(root)
         self.jobs_dir = self.root / "_jobs"
+        self.checkpoints_dir = self.root / "_checkpoints"
+
+    def checkpoint_path(self, job_id: str) -> Path:
+        return self.checkpoints_dir / f"{job_id}.pt"
 
     def rows_path(self, job_id: str) -> Path:
         return self.root / f"{job_id}.parquet"
@@ -133,6 +137,7 @@ class Store:
             "finished": outcome.finished,
             "train_seconds": outcome.train_seconds,
             "eval_seconds": outcome.eval_seconds,
+            "resumed_from": outcome.resumed_from,
             **provenance,
         }
         _write_atomically(pa.Table.from_pylist([record]), self.record_path(job.id))
@@ -175,7 +180,8 @@ class Store:
 
     def remove_partial_files(self) -> int:
         """Delete temporary files a killed driver left behind; returns how many."""
-        partial = [*self.root.glob(f"{TEMPORARY_PREFIX}*"), *self.jobs_dir.glob(f"{TEMPORARY_PREFIX}*")]
+        folders = (self.root, self.jobs_dir, self.checkpoints_dir)
+        partial = [path for folder in folders for path in folder.glob(f"{TEMPORARY_PREFIX}*")]
         for path in partial:
             path.unlink(missing_ok=True)
         return len(partial)

@@ -25,7 +25,7 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from algorithms.cbirl.equality_net import EqualityNet, PairCounts, sample_pairs, train_epochs
 from algorithms.cbirl.reward import CaseBaseReward, trim_frozen_tail
-from algorithms.sb3 import LearnerParams, make_learner, make_vec_env
+from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
 
@@ -169,7 +169,29 @@ class CBIRL(Algorithm):
         self.case_reward.refresh(self.net)
 
     def learn(self) -> None:
-        self.model.learn(total_timesteps=self.context.budget)
+        learn_rest(self.model, self.context.budget)
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         return self.model.predict(observations, deterministic=True)[0]
+
+    def state(self) -> dict[str, Any]:
+        """The learner, E and its optimiser, E's trajectory buffer and both generators; the agent episodes in flight
+        are not kept (a resumed learner starts new ones)."""
+        return {
+            "learner": learner_state(self.model),
+            "net": self.net.state_dict(),
+            "optimizer": self.optimizer.state_dict(),
+            "buffer": [torch.from_numpy(states) for states in self.buffer],
+            "rng": self.rng.bit_generator.state,
+            "generator": self.generator.get_state(),
+        }
+
+    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
+        load_learner_state(self.model, state["learner"], steps_used)
+        self.net.load_state_dict(state["net"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.buffer.clear()
+        self.buffer.extend(states.numpy() for states in state["buffer"])
+        self.rng.bit_generator.state = state["rng"]
+        self.generator.set_state(state["generator"])
+        self.case_reward.refresh(self.net)
