@@ -116,15 +116,14 @@ def compact_table(title: str, columns: tuple[str, ...], right: tuple[str, ...] =
 
 def score_table(rows: pd.DataFrame, title: str) -> Table:
     """The final-score table printed after a run; privileged references are marked with *."""
-    columns = ("task", "demos", "algorithm", "step", "median [q25, q75]", "seeds", "return")
+    columns = ("task", "algorithm", "demos", "median [q25, q75]", "seeds", "return")
     caption = "* privileged reference: uses more than observed expert states"
     table = compact_table(title, columns, right=columns[3:], caption=caption)
     for r in final_scores(rows).to_dict("records") if len(rows) else []:
         cells = (
             r["task"],
-            f"n{r['trajectories']} k{r['subsample']}",
             f"{r['algorithm']}*" if r["privileged"] else r["algorithm"],
-            str(r["step"]),
+            f"n{r['trajectories']} k{r['subsample']}",
             f"{r['median']:.2f} [{r['q25']:.2f}, {r['q75']:.2f}]",
             str(r["seeds"]),
             f"{r['return']:.1f}",
