@@ -22,8 +22,10 @@ PACKAGES = (
 )
 
 
+@cache
 def package_versions() -> dict[str, str]:
-    """Installed versions of the packages that decide a result ('missing' where one is not installed)."""
+    """Installed versions of the packages that decide a result ('missing' where one is not installed); read once
+    per process (importlib.metadata takes ~25 ms, which every stored job paid)."""
     versions = {}
     for name in PACKAGES:
         try:
