@@ -170,7 +170,7 @@ class Store:
         moved = []
         for path in sorted([*self.root.glob("*.parquet"), *self.jobs_dir.glob("*.parquet")]):
             try:
-                pq.read_table(path)
+                pq.read_metadata(path)  # the footer: missing when truncated, garbage when overwritten
             except Exception:  # pyarrow raises several types for damaged files
                 target = self.root / "_corrupt" / path.relative_to(self.root)
                 target.parent.mkdir(parents=True, exist_ok=True)

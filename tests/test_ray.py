@@ -4,6 +4,8 @@ and nothing of Ray left running afterwards."""
 from __future__ import annotations
 
 import subprocess
+import sys
+import threading
 import time
 from pathlib import Path
 
@@ -12,7 +14,19 @@ import pytest
 
 from benchmark.scheduler import run_suite
 from benchmark.spec import load_suite
+from benchmark.store import Store
 from tests.test_scheduler import SUITE, quiet
+
+
+def test_without_ray_the_executor_says_how_to_install_it(tmp_path: Path, monkeypatch, capsys) -> None:  # type: ignore[no-untyped-def]
+    from benchmark.cli import main
+
+    monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` now raises ImportError
+    path = tmp_path / "suite.yaml"
+    path.write_text(SUITE.replace("seeds: 3", "seeds: 1"))
+    assert main(["run", str(path), "--results", str(tmp_path / "out"), "--executor", "ray", "--no-report"]) == 2
+    assert "pip install 'cbirl-bench[ray]'" in capsys.readouterr().err
+
 
 ray = pytest.importorskip("ray")
 
@@ -38,3 +52,35 @@ def test_ray_gives_the_process_executors_rows_and_leaves_nothing_behind(tmp_path
     while ray_processes() and time.time() < deadline:
         time.sleep(0.5)
     assert not ray_processes()
+
+
+def test_a_ray_worker_that_dies_past_its_retries_is_recorded_with_the_reason(tmp_path: Path) -> None:
+    path = tmp_path / "suite.yaml"
+    path.write_text(
+        SUITE.replace("seeds: 3", "seeds: 1")
+        .replace("budget: 1000", "budget: 200000")
+        .replace("every: 500", "every: 100000")
+        .replace("algorithms:", "execution: {retries: 0}\nalgorithms:")
+    )
+    killed: list[str] = []
+
+    def kill_the_rl_task() -> None:
+        deadline = time.time() + 120
+        time.sleep(10)  # Ray is up, `random` has finished, the rl job is training
+        while not killed and time.time() < deadline:
+            for line in subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True).stdout.splitlines():
+                pid, _, args = line.strip().partition(" ")
+                if args.startswith("ray::execute"):  # a busy worker (an idle one is ray::IDLE)
+                    subprocess.run(["kill", "-9", pid])
+                    killed.append(pid)
+                    break
+            time.sleep(0.5)
+
+    killer = threading.Thread(target=kill_the_rl_task)
+    killer.start()
+    summary = run_suite(load_suite(path), tmp_path / "ray", executor="ray", console=quiet())
+    killer.join()
+    assert killed and (summary.done, summary.failed) == (1, 1)
+    records = Store(tmp_path / "ray").records().set_index("algorithm")
+    assert records.loc["rl", "error"].startswith("ray: ")
+    assert records.loc["random", "status"] == "done"

@@ -3,8 +3,9 @@
     python -m tests.benchmarks.scale_executors [--jobs 200] [--repeats 1]
 
 Prints wall time per executor, the speed-up of the process executor (2 workers) over serial, Ray against process
-on this one machine, and the scheduler's own overhead per job: the serial run's wall time minus the time spent
-inside the jobs, over the number of jobs (loading the suite, storing each result, progress).
+on this one machine (cold: `bench run` starts and stops a local Ray instance, ~8 s; warm: an instance is already
+running, as on a cluster), and the scheduler's own overhead per job: the serial run's wall time minus the time
+spent inside the jobs, over the number of jobs (loading the suite, storing each result, progress).
 """
 
 from __future__ import annotations
@@ -35,6 +36,12 @@ algorithms:
 
 def timed_run(folder: Path, executor: str) -> tuple[float, float]:
     """Wall seconds of one run of the suite in `folder`, and the seconds spent inside its jobs."""
+    warm = executor == "ray (warm)"
+    if warm:
+        import ray
+
+        ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+        executor = "ray"
     with open(os.devnull, "w") as devnull:
         started = time.perf_counter()
         suite = load_suite(folder / "suite.yaml")
@@ -42,6 +49,8 @@ def timed_run(folder: Path, executor: str) -> tuple[float, float]:
         wall = time.perf_counter() - started
     assert summary.failed == 0, f"{summary.failed} jobs failed"
     records = Store(folder / executor).records()
+    if warm:
+        ray.shutdown()
     return wall, float((records["finished"] - records["started"]).sum())
 
 
@@ -50,22 +59,23 @@ def main() -> None:
     parser.add_argument("--jobs", type=int, default=200)
     parser.add_argument("--repeats", type=int, default=1)
     args = parser.parse_args()
-    walls: dict[str, list[float]] = {"serial": [], "process": [], "ray": []}
+    walls: dict[str, list[float]] = {"serial": [], "process": [], "ray (cold)": [], "ray (warm)": []}
     overheads = []
     for _ in range(args.repeats):
         for executor in walls:  # paired: the three executors back to back in each repeat
             with tempfile.TemporaryDirectory() as folder:
                 (Path(folder) / "suite.yaml").write_text(SUITE.format(jobs=args.jobs))
-                wall, inside = timed_run(Path(folder), executor)
+                wall, inside = timed_run(Path(folder), executor.replace(" (cold)", ""))
             walls[executor].append(wall)
             if executor == "serial":
                 overheads.append((wall - inside) / args.jobs)
     median = {name: statistics.median(values) for name, values in walls.items()}
     print(f"{args.jobs} jobs, {args.repeats} repeats, medians:")
     for name, wall in median.items():
-        print(f"  {name:8s} {wall:7.1f} s  {args.jobs / wall:6.1f} jobs/s")
+        print(f"  {name:10s} {wall:7.1f} s  {args.jobs / wall:6.1f} jobs/s")
     print(f"  process / serial speed-up: {median['serial'] / median['process']:.2f}x (goal >= 1.7x on 2 cores)")
-    print(f"  ray / process wall time:   {median['ray'] / median['process']:.2f} (goal within 15%: <= 1.15)")
+    for ray in ("ray (cold)", "ray (warm)"):
+        print(f"  {ray} / process wall time: {median[ray] / median['process']:.2f} (goal within 15%: <= 1.15)")
     print(f"  scheduler overhead per job: {1000 * statistics.median(overheads):.1f} ms (goal < 50 ms)")
 
 
