@@ -197,18 +197,16 @@ def cmd_compare(args: argparse.Namespace) -> int:
         if not path.exists():
             raise FileNotFoundError(f"{path}: no such results folder or rows file")
     table = compare(load_rows(args.baseline), load_rows(args.candidate), args.threshold, args.reps, args.seed)
-    columns = ("task", "algorithm", "seeds", "IQM before", "after", "change [95% CI]", "P(up)", "verdict")
-    shown = compact_table(f"{args.candidate} against {args.baseline}", columns, right=columns[2:7])
+    columns = ("task", "algorithm", "IQM", "change [95% CI]", "P(up)", "verdict")
+    title = f"{args.candidate} against {args.baseline}, runs paired by seed"
+    shown = compact_table(title, columns, right=columns[2:5])
     for r in table.to_dict("records"):
         measured = r["verdict"] != "missing"
-        change = f"{r['change']:+.2f} [{r['change lo']:+.2f}, {r['change hi']:+.2f}]" if measured else "-"
         cells = (
             r["task"],
             r["algorithm"],
-            str(r["seeds"]),
-            f"{r['baseline']:.2f}",
-            f"{r['candidate']:.2f}" if measured else "-",
-            change,
+            f"{r['baseline']:.2f} -> {r['candidate']:.2f}" if measured else f"{r['baseline']:.2f} -> -",
+            f"{r['change']:+.2f} [{r['change lo']:+.2f}, {r['change hi']:+.2f}]" if measured else "-",
             f"{r['P(candidate > baseline)']:.2f}" if measured else "-",
         )
         shown.add_row(*map(Text, cells), Text(r["verdict"], style="green" if r["verdict"] == "ok" else "red"))

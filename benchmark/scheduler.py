@@ -107,10 +107,12 @@ def _run_locked(
 
 
 def compact_table(title: str, columns: tuple[str, ...], right: tuple[str, ...] = (), caption: str = "") -> Table:
-    """A table that fits an 80-column terminal: light rules, one space between columns."""
+    """A table that fits an 80-column terminal: light rules, one space between columns; numbers (the `right`
+    columns) never wrap, names do when they must."""
     table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False)
     for column in columns:
-        table.add_column(Text(column), justify="right" if column in right else "left")
+        numeric = column in right
+        table.add_column(Text(column), justify="right" if numeric else "left", no_wrap=numeric)
     return table
 
 
