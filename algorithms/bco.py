@@ -159,13 +159,16 @@ class BCO(Algorithm):
         demos = [trim_frozen_tail(t) for t in context.demonstrations.observations]
         self.expert_starts = np.concatenate([t[:-1] for t in demos])
         self.expert_ends = np.concatenate([t[1:] for t in demos])
+        self.space = context.action_space
+        self.space.seed(context.seed)
+        self.steps_used = 0  # before learn(): more than 0 only when resumed from a checkpoint
+        self.resumed_episodes: list[tuple[np.ndarray, np.ndarray]] = []
 
     def learn(self) -> None:
         p, k = self.params, self.context.demonstrations.subsample
-        space = self.context.action_space
-        space.seed(self.context.seed)
-        interactions = Interactions(self.context.make_env(), self.context.seed)
-        interactions.collect(p.pre_demo_steps, lambda _: space.sample())
+        self.interactions = interactions = Interactions(self.context.make_env(), self.context.seed)
+        interactions.episodes.extend(self.resumed_episodes)
+        interactions.collect(max(0, p.pre_demo_steps - self.steps_used), lambda _: self.space.sample())
         post_demo_steps = max(1, round(p.alpha * p.pre_demo_steps))
         while True:
             self.inverse.fit(*interactions.strided_pairs(k))
@@ -174,3 +177,33 @@ class BCO(Algorithm):
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         return self.cloner.act(observations)
+
+    def state(self) -> dict[str, Any]:
+        """Both models with their optimisers and generators, and the finished episodes; the episode in flight is
+        dropped (a resumed BCO starts a new one, and its iterations count from the resume)."""
+        inverse = self.inverse
+        return {
+            "inverse": inverse.net.state_dict(),
+            "inverse_optimizer": inverse.optimizer.state_dict(),
+            "standardise": None
+            if inverse.mean is None
+            else [torch.from_numpy(inverse.mean), torch.from_numpy(inverse.std)],
+            "inverse_rng": inverse.rng.bit_generator.state,
+            "policy": self.cloner.policy.state_dict(),
+            "policy_optimizer": self.cloner.trainer.optimizer.state_dict(),
+            "action_rng": self.space.np_random.bit_generator.state,
+            "episodes": [[torch.from_numpy(s), torch.from_numpy(a)] for s, a in self.interactions.episodes],
+        }
+
+    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
+        inverse = self.inverse
+        inverse.net.load_state_dict(state["inverse"])
+        inverse.optimizer.load_state_dict(state["inverse_optimizer"])
+        if state["standardise"] is not None:
+            inverse.mean, inverse.std = (t.numpy() for t in state["standardise"])
+        inverse.rng.bit_generator.state = state["inverse_rng"]
+        self.cloner.policy.load_state_dict(state["policy"])
+        self.cloner.trainer.optimizer.load_state_dict(state["policy_optimizer"])
+        self.space.np_random.bit_generator.state = state["action_rng"]
+        self.resumed_episodes = [(s.numpy(), a.numpy()) for s, a in state["episodes"]]
+        self.steps_used = steps_used

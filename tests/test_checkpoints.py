@@ -33,6 +33,7 @@ algorithms:
   cbirl: {{params: {{learner: PPO, hyperparameters: {PPO}, pretrain_epochs: 5}}}}
   gaifo: {{params: {{learner: PPO, hyperparameters: {PPO}}}}}
   gail: {{params: {{learner: DQN, round_steps: 200}}}}
+  bco: {{params: {{pre_demo_steps: 500, alpha: 0.4, updates: 50, inverse_updates: 50}}}}
 """
 
 
@@ -46,7 +47,7 @@ def evaluations(rows: list[dict]) -> list[tuple[int, int, float]]:
     return [(r["step"], r["episode"], r["return"]) for r in rows]
 
 
-@pytest.mark.parametrize("name", ["rl", "rl-dqn", "cbirl", "gaifo", "gail"])
+@pytest.mark.parametrize("name", ["rl", "rl-dqn", "cbirl", "gaifo", "gail", "bco"])
 def test_a_job_continues_from_its_checkpoint(name: str, tmp_path: Path, chain_datasets: Path) -> None:
     job, path = jobs(tmp_path, chain_datasets)[name], tmp_path / "job.pt"
     uninterrupted = run_job(job, chain_datasets, path)
