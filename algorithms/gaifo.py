@@ -73,22 +73,6 @@ def off_policy(learner: Any) -> bool:
     return isinstance(learner, OffPolicyAlgorithm)
 
 
-def adversarial_state(trainer: Any) -> dict[str, Any]:
-    """The learner, the discriminator and its optimiser; imitation's buffer of the last round's agent samples is
-    not kept (the first round after a resume refills it)."""
-    return {
-        "learner": learner_state(trainer.gen_algo),
-        "discriminator": trainer._reward_net.state_dict(),
-        "optimizer": trainer._disc_opt.state_dict(),
-    }
-
-
-def load_adversarial_state(trainer: Any, state: dict[str, Any], steps_used: int) -> None:
-    load_learner_state(trainer.gen_algo, state["learner"], steps_used)
-    trainer._reward_net.load_state_dict(state["discriminator"])
-    trainer._disc_opt.load_state_dict(state["optimizer"])
-
-
 def relabel_replay_buffer(trainer: Any) -> None:
     """Rewrite the reward of every transition in an off-policy learner's replay buffer with the current D."""
     buffer = trainer.gen_algo.replay_buffer
@@ -165,8 +149,31 @@ class CurrentState(BaseFeaturesExtractor):
         return observations[:, : self.obs_dim]
 
 
+class AdversarialImitation(Algorithm):
+    """What GAIfO and GAIL share: imitation's GAIL trainer in `self.trainer`, trained round by round, checkpointed
+    as the learner, the discriminator and its optimiser (imitation's buffer of the last round's agent samples is
+    not kept: the first round after a resume refills it)."""
+
+    trainer: Any
+
+    def learn(self) -> None:
+        train_adversarially(self.trainer)
+
+    def state(self) -> dict[str, Any]:
+        return {
+            "learner": learner_state(self.trainer.gen_algo),
+            "discriminator": self.trainer._reward_net.state_dict(),
+            "optimizer": self.trainer._disc_opt.state_dict(),
+        }
+
+    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
+        load_learner_state(self.trainer.gen_algo, state["learner"], steps_used)
+        self.trainer._reward_net.load_state_dict(state["discriminator"])
+        self.trainer._disc_opt.load_state_dict(state["optimizer"])
+
+
 @register("gaifo")
-class GAIfO(Algorithm):
+class GAIfO(AdversarialImitation):
     """Generative adversarial imitation from observation: a discriminator on (s, s'), state transitions only."""
 
     Params = GAIfOParams
@@ -207,15 +214,6 @@ class GAIfO(Algorithm):
             hid_sizes=tuple(p.disc_hidden),
         )
         self.trainer, self._log_dir = make_gail(expert, venv, self.learner, reward_net, p)
-
-    def learn(self) -> None:
-        train_adversarially(self.trainer)
-
-    def state(self) -> dict[str, Any]:
-        return adversarial_state(self.trainer)
-
-    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
-        load_adversarial_state(self.trainer, state, steps_used)
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         # The policy's extractor reads only the current state, so the history half may be anything: repeat s_t.

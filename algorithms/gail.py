@@ -6,19 +6,17 @@ never see. With subsample k it gets the (state, action) pairs of the kept states
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
 from algorithms.bc import transitions
-from algorithms.gaifo import GAIfOParams, adversarial_state, load_adversarial_state, make_gail, train_adversarially
+from algorithms.gaifo import AdversarialImitation, GAIfOParams, make_gail
 from algorithms.sb3 import make_learner, make_vec_env
-from benchmark.protocol import Algorithm, Capability, TrainingContext
+from benchmark.protocol import Capability, TrainingContext
 from benchmark.registry import register
 
 
 @register("gail")
-class GAIL(Algorithm):
+class GAIL(AdversarialImitation):
     """GAIL on the expert's state-action pairs (privileged: uses expert actions)."""
 
     Params = GAIfOParams
@@ -38,15 +36,6 @@ class GAIL(Algorithm):
             use_done=False, hid_sizes=tuple(p.disc_hidden),
         )  # fmt: skip
         self.trainer, self._log_dir = make_gail(expert, venv, self.learner, reward_net, p)
-
-    def learn(self) -> None:
-        train_adversarially(self.trainer)
-
-    def state(self) -> dict[str, Any]:
-        return adversarial_state(self.trainer)
-
-    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
-        load_adversarial_state(self.trainer, state, steps_used)
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         return self.learner.predict(observations, deterministic=True)[0]
