@@ -1,6 +1,7 @@
 # The paper's protocol on all four domains with the authors' per-domain hyperparameters (ORIGINAL-CODE-FACTS 1.2,
 # 1.3): one expert trajectory, every 10th state, 3 seeds, 20 evaluation episodes every 10,000 steps. Hours of CPU
-# per lunar-lander and half-cheetah job: run it on a cluster or leave it running.
+# per lunar-lander and half-cheetah job: run it on a cluster (--executor ray) or leave it running; reruns resume.
+# Every learner-based baseline uses CB-IRL's learner and hyperparameters of the domain.
 # Note: in SB3 >= 1.8, net_arch [256, 256] gives the policy and the value function separate networks; the authors'
 # SB3 1.4 shared them.
 name: paper
@@ -65,11 +66,21 @@ algorithms:
           learning_rate: 1.0e-4
           ent_coef: 0.001
           policy_kwargs: {net_arch: [256, 256]}
-  rl:  # the same learners on the environment's own reward
-    per_domain:
+  gaifo:  # every expert state, as the paper gave GAIfO; CB-IRL's learner of each domain
+    demonstrations: {subsample: 1}
+    per_domain: &learners
       mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}
       acrobot: {learner: PPO, hyperparameters: *acrobot-ppo}
       lunar-lander: {learner: PPO, hyperparameters: *lunar-lander-ppo}
       half-cheetah-discrete: {learner: PPO, hyperparameters: *half-cheetah-ppo}
+  bco: {}  # every 10th state, like CB-IRL: a 10-step inverse model
+  bco-k1:  # every expert state: the original BCO
+    algorithm: bco
+    demonstrations: {subsample: 1}
+  bc: {}  # privileged: the expert's actions in CB-IRL's kept states
+  gail:  # privileged: the expert's actions in CB-IRL's kept states
+    per_domain: *learners
+  rl:  # the same learners on the environment's own reward
+    per_domain: *learners
   random: {}
   expert: {}
