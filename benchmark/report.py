@@ -15,6 +15,7 @@ import json
 import re
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
+from functools import cache
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -65,17 +66,16 @@ class Report:
     figures: list[Figure] = field(default_factory=list)
 
 
-def paper_results() -> list[dict[str, Any]]:
-    return json.loads(resources.files("benchmark").joinpath(PAPER_RESULTS).read_text())["results"]
-
-
-def paper_source() -> str:
-    return json.loads(resources.files("benchmark").joinpath(PAPER_RESULTS).read_text())["source"]
+@cache
+def paper_results() -> dict[str, Any]:
+    """The paper's final scores, with their source (benchmark/paper_results.json)."""
+    return json.loads(resources.files("benchmark").joinpath(PAPER_RESULTS).read_text())
 
 
 def paper_number(row: dict[str, Any]) -> str:
-    """The paper's median [q25, q75] for a final-score row run under the paper's protocol, else ''."""
-    for entry in paper_results():
+    """The paper's median [q25, q75] for a final-score row of the paper's algorithm (not a variant of it), domain,
+    budget and demonstrations, else ''."""
+    for entry in paper_results()["results"]:
         if (
             entry["algorithm"] == row["algorithm"]
             and entry["domain"] == row["domain"]
@@ -256,7 +256,7 @@ def render(report: Report, out: Path) -> list[Path]:
     templates = resources.files("benchmark") / "templates"
     context = {
         "r": report,
-        "paper_source": paper_source(),
+        "paper_source": paper_results()["source"],
         "threshold": statistics.THRESHOLD,
         "aggregate_names": statistics.AGGREGATES,
         "number": number,

@@ -164,6 +164,15 @@ def test_compare_names_which_pair_regressed(rendered: Path) -> None:
     assert (table.drop(index="expert")["verdict"] == "ok").all()
 
 
+def test_the_papers_number_stands_beside_ours_only_under_the_papers_protocol() -> None:
+    row = {"algorithm": "cbirl", "domain": "mountain-car", "step": 100_000, "trajectories": 1, "subsample": 10}
+    assert report.paper_number(row) == "0.948 [0.381, 1.080]"
+    assert report.paper_number(row | {"algorithm": "cbirl-bce"}) == ""  # a variant is not the paper's method
+    assert report.paper_number(row | {"step": 50_000}) == ""
+    assert report.paper_number(row | {"algorithm": "gaifo"}) == ""  # the paper's GAIfO saw every state
+    assert report.paper_number(row | {"algorithm": "gaifo", "subsample": 1}) == "0.392 [0.289, 0.515]"
+
+
 def test_report_of_an_empty_folder_is_a_clean_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["report", str(tmp_path)]) == 2
     assert "no finished jobs to report" in capsys.readouterr().err
