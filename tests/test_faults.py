@@ -68,13 +68,13 @@ def test_a_killed_worker_costs_one_attempt_of_one_job(tmp_path: Path, retries: i
     killed: list[int] = []
 
     def kill_a_busy_worker() -> None:
-        deadline = time.time() + 60
-        while not killed and time.time() < deadline:
-            time.sleep(3)  # both workers have started a job by now (random finishes at once, rl takes a while)
-            busy = workers_of(os.getpid())
-            if busy:
-                os.kill(busy[0], signal.SIGKILL)
-                killed.append(busy[0])
+        deadline = time.time() + 120
+        while not list((tmp_path / "out" / "_jobs").glob("*.parquet")) and time.time() < deadline:
+            time.sleep(0.1)  # the one worker has finished `random` and now trains `rl`
+        time.sleep(1)
+        (worker,) = workers_of(os.getpid())
+        os.kill(worker, signal.SIGKILL)
+        killed.append(worker)
 
     killer = threading.Thread(target=kill_a_busy_worker)
     killer.start()

@@ -66,7 +66,8 @@ def test_a_ray_worker_that_dies_past_its_retries_is_recorded_with_the_reason(tmp
 
     def kill_the_rl_task() -> None:
         deadline = time.time() + 120
-        time.sleep(10)  # Ray is up, `random` has finished, the rl job is training
+        while not list((tmp_path / "ray" / "_jobs").glob("*.parquet")) and time.time() < deadline:
+            time.sleep(0.1)  # `random` is stored: the busy worker is the rl job's
         while not killed and time.time() < deadline:
             for line in subprocess.run(["ps", "-eo", "pid,args"], capture_output=True, text=True).stdout.splitlines():
                 pid, _, args = line.strip().partition(" ")
