@@ -50,8 +50,10 @@ def workers_of(pid: int) -> list[int]:
     return found
 
 
-@pytest.mark.parametrize("executor", ["serial", "process"])
+@pytest.mark.parametrize("executor", ["serial", "process", "ray"])
 def test_a_job_past_its_timeout_is_stopped_and_recorded_as_failed(tmp_path: Path, executor: str) -> None:
+    if executor == "ray":
+        pytest.importorskip("ray")
     path = suite_file(tmp_path, budget=1_000_000, execution="{timeout: 5}", every=500_000)
     started = time.time()
     summary = run_suite(load_suite(path), tmp_path / "out", executor=executor, console=quiet())
