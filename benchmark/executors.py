@@ -169,6 +169,7 @@ def run_ray(
         raise ExecutorError("the ray executor needs Ray: pip install 'cbirl-bench[ray]'") from None
     execution = execution or ExecutionSpec()
     started_ray = not ray.is_initialized()
+    os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")  # no usage report to the network from a benchmark run
     if started_ray:
         with one_thread_environment():  # local workers inherit it; a cluster's workers get it from runtime_env
             ray.init(

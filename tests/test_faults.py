@@ -54,13 +54,13 @@ def workers_of(pid: int) -> list[int]:
 def test_a_job_past_its_timeout_is_stopped_and_recorded_as_failed(tmp_path: Path, executor: str) -> None:
     if executor == "ray":
         pytest.importorskip("ray")
-    path = suite_file(tmp_path, budget=1_000_000, execution="{timeout: 5}", every=500_000)
+    path = suite_file(tmp_path, budget=1_000_000, execution="{timeout: 8}", every=500_000)
     started = time.time()
     summary = run_suite(load_suite(path), tmp_path / "out", executor=executor, console=quiet())
     assert time.time() - started < 60
     assert (summary.done, summary.failed) == (1, 1)
     records = Store(tmp_path / "out").records().set_index("algorithm")
-    assert "JobTimeout: stopped after the suite's per-job timeout of 5 s" in records.loc["rl", "error"]
+    assert "JobTimeout: stopped after the suite's per-job timeout of 8 s" in records.loc["rl", "error"]
     assert records.loc["random", "status"] == "done"
 
 

@@ -40,6 +40,7 @@ def timed_run(folder: Path, executor: str) -> tuple[float, float]:
     if warm:
         import ray
 
+        os.environ.setdefault("RAY_USAGE_STATS_ENABLED", "0")
         ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
         executor = "ray"
     with open(os.devnull, "w") as devnull:
