@@ -36,7 +36,14 @@ def ray_processes() -> list[str]:
     return [line for line in listing if "raylet" in line or "gcs_server" in line or "ray::" in line]
 
 
+def wait_until_ray_is_gone(seconds: float = 30) -> None:
+    deadline = time.time() + seconds
+    while ray_processes() and time.time() < deadline:
+        time.sleep(0.5)
+
+
 def test_ray_gives_the_process_executors_rows_and_leaves_nothing_behind(tmp_path: Path) -> None:
+    wait_until_ray_is_gone()  # an earlier test's instance may still be exiting
     assert not ray_processes(), "a Ray instance is already running"
     path = tmp_path / "suite.yaml"
     path.write_text(SUITE.replace("seeds: 3", "seeds: 1"))
@@ -48,9 +55,7 @@ def test_ray_gives_the_process_executors_rows_and_leaves_nothing_behind(tmp_path
     on_ray = pd.read_parquet(tmp_path / "ray")[columns].sort_values(columns[:3]).reset_index(drop=True)
     in_process = pd.read_parquet(tmp_path / "process")[columns].sort_values(columns[:3]).reset_index(drop=True)
     pd.testing.assert_frame_equal(on_ray, in_process)
-    deadline = time.time() + 30
-    while ray_processes() and time.time() < deadline:
-        time.sleep(0.5)
+    wait_until_ray_is_gone()
     assert not ray_processes()
 
 
