@@ -53,6 +53,20 @@ class Crash(Algorithm):
         raise AssertionError("never evaluated")
 
 
+@pytest.fixture
+def built(monkeypatch: pytest.MonkeyPatch) -> list[Algorithm]:
+    """Every algorithm instance constructed during the test, in order (for inspecting what it saw or learned)."""
+    instances: list[Algorithm] = []
+    original = Algorithm.__init__
+
+    def keep(self: Algorithm, context) -> None:  # type: ignore[no-untyped-def]
+        instances.append(self)
+        original(self, context)
+
+    monkeypatch.setattr(Algorithm, "__init__", keep)
+    return instances
+
+
 def write_suite(path: Path, body: str) -> Path:
     path.write_text(body)
     return path

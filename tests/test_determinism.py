@@ -34,18 +34,9 @@ def tensors(value: object) -> list[torch.Tensor]:
     return [torch.tensor([float(value)])] if isinstance(value, int | float) and not isinstance(value, bool) else []
 
 
-def trained_state(job: Job, datasets: Path, monkeypatch: pytest.MonkeyPatch) -> torch.Tensor:
-    trained: list[Algorithm] = []
-    original = Algorithm.__init__
-
-    def keep(self: Algorithm, context) -> None:  # type: ignore[no-untyped-def]
-        trained.append(self)
-        original(self, context)
-
-    monkeypatch.setattr(Algorithm, "__init__", keep)
+def trained_state(job: Job, datasets: Path, built: list[Algorithm]) -> torch.Tensor:
     assert run_job(job, datasets).status == "done"
-    monkeypatch.setattr(Algorithm, "__init__", original)
-    (algorithm,) = trained
+    algorithm = built[-1]
     state = algorithm.state() if type(algorithm).state is not Algorithm.state else None
     if state is None:  # bc: offline, nothing to resume, but its cloned policy is its trained state
         state = {"policy": algorithm.cloner.policy.state_dict()}  # type: ignore[attr-defined]
@@ -53,7 +44,7 @@ def trained_state(job: Job, datasets: Path, monkeypatch: pytest.MonkeyPatch) -> 
 
 
 @pytest.mark.parametrize("name", sorted(PARAMS))
-def test_same_seed_same_trained_state(name: str, tmp_path: Path, chain_datasets: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+def test_same_seed_same_trained_state(name: str, tmp_path: Path, chain_datasets: Path, built: list[Algorithm]) -> None:
     path = tmp_path / "suite.yaml"
     path.write_text(f"""\
 name: determinism
@@ -65,6 +56,6 @@ algorithms:
   {name}: {{params: {PARAMS[name]}}}
 """)
     seed0, seed1 = sorted(load_suite(path, chain_datasets).jobs, key=lambda job: job.spec["seed"])
-    first, again = (trained_state(seed0, chain_datasets, monkeypatch) for _ in range(2))
+    first, again = (trained_state(seed0, chain_datasets, built) for _ in range(2))
     assert torch.equal(first, again)
-    assert not torch.equal(first, trained_state(seed1, chain_datasets, monkeypatch))
+    assert not torch.equal(first, trained_state(seed1, chain_datasets, built))

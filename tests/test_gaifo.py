@@ -58,20 +58,12 @@ def test_gaifo_learns_to_walk_the_chain(tmp_path: Path, chain_datasets: Path) ->
 
 
 def test_an_off_policy_learner_replays_rewards_of_the_current_discriminator(
-    tmp_path: Path, chain_datasets: Path, monkeypatch
-) -> None:  # type: ignore[no-untyped-def]
-    trained: list[GAIfO] = []
-    original = GAIfO.learn
-
-    def keep(self: GAIfO) -> None:
-        trained.append(self)
-        original(self)
-
-    monkeypatch.setattr(GAIfO, "learn", keep)
+    tmp_path: Path, chain_datasets: Path, built: list[GAIfO]
+) -> None:
     job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=1500, horizon="horizon: 30, ", k=1)
     dqn = {"learner": "DQN", "hyperparameters": {"learning_starts": 100}}
     assert run_job(Job(job.suite, {**job.spec, "params": dqn}), chain_datasets).status == "done"
-    trainer = trained[0].trainer
+    trainer = built[0].trainer
     buffer = trainer.gen_algo.replay_buffer
     assert trainer.gen_train_timesteps == 1000  # rounds of 1000 steps, not imitation's one-step default
     assert buffer.pos == 1500  # every training step is in the buffer, collected over two rounds

@@ -18,20 +18,17 @@ PARAMS = {"cbirl": PPO, "gaifo": PPO, "gail": PPO, "rl": PPO, "bco": "{pre_demo_
 
 
 @pytest.mark.parametrize("name", sorted(BUILTIN))
-def test_an_algorithm_sees_only_what_it_declares(name: str, tmp_path: Path, chain_datasets: Path, monkeypatch) -> None:  # type: ignore[no-untyped-def]
-    contexts, rewards = [], []
-    algorithm_init, env_step = Algorithm.__init__, harness.TrainingEnv.step
-
-    def spy_init(self, context):  # type: ignore[no-untyped-def]
-        contexts.append(context)
-        algorithm_init(self, context)
+def test_an_algorithm_sees_only_what_it_declares(
+    name: str, tmp_path: Path, chain_datasets: Path, built: list[Algorithm], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    rewards = []
+    env_step = harness.TrainingEnv.step
 
     def spy_step(self, action):  # type: ignore[no-untyped-def]
         result = env_step(self, action)
         rewards.append(result[1])
         return result
 
-    monkeypatch.setattr(Algorithm, "__init__", spy_init)
     monkeypatch.setattr(harness.TrainingEnv, "step", spy_step)
     path = tmp_path / "suite.yaml"
     path.write_text(f"""\
@@ -46,7 +43,7 @@ algorithms:
     outcome = harness.run_job(load_suite(path, chain_datasets).jobs[0], chain_datasets)
     assert outcome.status == "done", outcome.error
     capabilities = registry.get(name).capabilities
-    (context,) = contexts
+    (context,) = [algorithm.context for algorithm in built]
     assert (context.demonstrations.actions is not None) == (Capability.EXPERT_ACTIONS in capabilities)
     assert (context.expert_policy is not None) == (Capability.EXPERT_POLICY in capabilities)
     if rewards:  # the algorithm stepped its envs
