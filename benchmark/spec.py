@@ -106,11 +106,14 @@ class TaskSpec(Strict):
 
     @property
     def name(self) -> str:
-        """The task's name in reports: domain, demonstrations, and any setting that is not the default."""
+        """The task's name in reports: domain, demonstrations, and any setting that is not the default (a dataset
+        of its own by its folder's or id's last part)."""
         d = self.demonstrations
         extra = [
             value for value, default in ((d.keep, "every-kth"), (self.episode_end, "truncation")) if value != default
         ]
+        if self.dataset is not None:
+            extra.append(Path(self.dataset).name)
         return " ".join([f"{self.domain} n{d.trajectories} k{d.subsample}", *extra])
 
 

@@ -55,6 +55,9 @@ def test_an_exported_dataset_is_minaris_and_runs_to_the_same_rows(tmp_path: Path
     again = rows_of(tmp_path, "again", "mountain-car", extra=f"dataset: {folder}, ")
     columns = ["algorithm", "step", "episode", "return", "scaled_return"]
     assert original[columns].to_numpy().tolist() == again[columns].to_numpy().tolist()
+    # named by its dataset, so that a suite can put it beside the shipped dataset's task
+    assert set(original["task"]) == {"mountain-car n1 k10"}
+    assert set(again["task"]) == {"mountain-car n1 k10 mountain-car-expert-v0"}
 
 
 def record_cartpole(root: Path, episodes: int = 5) -> None:
