@@ -98,8 +98,9 @@ class TaskSpec(Strict):
     horizon: PositiveInt | None = None
     """Only for a gymnasium id that is not a built-in domain."""
     dataset: str | None = None
-    """A local Minari dataset (a folder, or an id under $MINARI_DATASETS_PATH) to take the demonstrations from,
-    instead of the shipped dataset of the domain (benchmark.minari_io)."""
+    """A local Minari dataset (a folder, relative to the suite file's or else to the working directory, or an id
+    under $MINARI_DATASETS_PATH) to take the demonstrations from, instead of the shipped dataset of the domain
+    (benchmark.minari_io)."""
     episode_end: Literal["truncation", "termination"] = "truncation"
     """How a training episode's fixed horizon reads to the learner: `truncation` (SB3 bootstraps the value there) or
     `termination` (a true end, as the authors' wrappers' done=True was under SB3 1.4). Evaluation is unaffected."""
@@ -400,6 +401,7 @@ def parse_suite(text: str, path: Path, dataset_root: Path | None = None) -> Suit
     warnings: list[Problem] = []
     jobs = _expand(
         spec,
+        Path(path).parent,
         dataset_root,
         lambda loc, msg: problems.append(Problem(file, _line(lines, loc), format_key(loc), msg)),
         lambda loc, msg: warnings.append(Problem(file, _line(lines, loc), format_key(loc), msg)),
@@ -435,6 +437,7 @@ def _resolve_demonstrations(
 
 def _expand(
     spec: SuiteSpec,
+    folder: Path,
     dataset_root: Path | None,
     problem: Callable[[Loc, str], None],
     warn: Callable[[Loc, str], None],
@@ -466,7 +469,8 @@ def _expand(
                 from benchmark import minari_io
 
                 most = max(grid.values(task.demonstrations.trajectories))
-                dataset = minari_io.task_dataset(task.dataset, domain, most)
+                beside = folder / task.dataset  # a path relative to the suite file, as `like` is; else as given
+                dataset = minari_io.task_dataset(str(beside) if beside.exists() else task.dataset, domain, most)
         except datasets.DatasetError as error:
             problem(("tasks", t, "dataset" if task.dataset else "domain"), str(error))
             continue

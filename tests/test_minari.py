@@ -52,7 +52,7 @@ def test_an_exported_dataset_is_minaris_and_runs_to_the_same_rows(tmp_path: Path
     first = next(loaded.iterate_episodes())
     assert first.terminations[-1] and not first.truncations[-1] and len(first.actions) == len(first.observations) - 1
     original = rows_of(tmp_path, "original", "mountain-car")
-    again = rows_of(tmp_path, "again", "mountain-car", extra=f"dataset: {folder}, ")
+    again = rows_of(tmp_path, "again", "mountain-car", extra=f"dataset: {folder.relative_to(tmp_path)}, ")  # beside
     columns = ["algorithm", "step", "episode", "return", "scaled_return"]
     assert original[columns].to_numpy().tolist() == again[columns].to_numpy().tolist()
     # named by its dataset, so that a suite can put it beside the shipped dataset's task

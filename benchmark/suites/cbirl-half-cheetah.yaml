@@ -1,0 +1,38 @@
+# Why does CB-IRL not rise on half-cheetah-discrete in the faithful mode? The paper suite's CB-IRL job (task 0,
+# `cbirl`: the same job as paper's) against one change at a time, on the same seed:
+#   - task 1: a demonstration of the authors' expert's strength (their training mean 1595.6; ours scores 2538.9),
+#     recorded by the shipped expert's recipe trained for 174k of its 600k steps (1554.0): PPO's first steps are
+#     the shipped expert's own (same seed, constant learning rate). Made by `bench datasets --root R build
+#     half-cheetah-discrete --steps 174000` and `bench datasets --root R export half-cheetah-discrete`; its scores
+#     are on that expert's scale, about the paper's.
+#   - `cbirl-separate`: SB3 2.x's separate policy and value networks of 256-256 instead of the layers shared as the
+#     authors' SB3 1.4 built them.
+#   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
+# HalfCheetah-v5 against the authors' v2: `python -m tests.benchmarks.cheetah_versions` (v4, v2's model on the
+# mujoco bindings, steps bit for bit like v5; v2 needs mujoco-py, which cannot be installed here).
+name: cbirl-half-cheetah
+like: paper
+seeds: [0]
+tasks:
+  - {domain: half-cheetah-discrete, budget: 1000000, episode_end: termination,
+     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+  - {domain: half-cheetah-discrete, budget: 1000000, episode_end: termination,
+     demonstrations: {trajectories: 1, subsample: 10, keep: authors},
+     dataset: ../../datasets/matched/half-cheetah-discrete-174k}
+algorithms:
+  cbirl:
+    params: &cbirl {mu: -0.1, hidden_size: 256, reward_scale: experiments, reset_progress: zero, tau: 0.05, alpha: 1,
+                    window_frame: 30, nu: 20, buffer_trajectories: 100, equality_lr: 1.0e-4, learner: PPO}
+    per_domain:
+      half-cheetah-discrete: {shared_layers: [256, 256], hyperparameters: {learning_rate: 1.0e-4, ent_coef: 0.0}}
+  cbirl-separate:
+    algorithm: cbirl
+    tasks: [0]
+    params: *cbirl
+    per_domain:
+      half-cheetah-discrete:
+        hyperparameters: {learning_rate: 1.0e-4, ent_coef: 0.0, policy_kwargs: {net_arch: [256, 256]}}
+  rl:
+    tasks: [0]
+    per_domain:
+      half-cheetah-discrete: {learner: PPO, shared_layers: [256, 256], hyperparameters: {learning_rate: 1.0e-4, ent_coef: 0.0}}
