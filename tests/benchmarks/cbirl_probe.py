@@ -34,7 +34,7 @@ def matched_cases(reward: CaseBaseReward, states: np.ndarray) -> np.ndarray:
 
 def main(results: Path, job_id: str) -> None:
     spec = json.loads(pd.read_parquet(results / "_jobs" / f"{job_id}.parquet")["spec"].iloc[0])
-    if spec["algorithm"] != "cbirl":
+    if spec.get("plugin", spec["algorithm"]) != "cbirl":  # a variant's label is its own; the registered name is cbirl
         raise SystemExit(f"{job_id} is a {spec['algorithm']} job; the probe reads CB-IRL's Equality Net")
     state = torch.load(results / "_checkpoints" / f"{job_id}.pt", weights_only=False, map_location="cpu")
     dataset = datasets.load(spec["domain"], None, spec.get("dataset"))
