@@ -190,12 +190,14 @@ class SuiteSpec(Strict):
 class Job:
     """One (task, algorithm, params, seed). `spec` is canonical JSON-able data; `id` hashes it. `task` names the
     suite's task (its own demonstrations, before an algorithm's override), for reports that aggregate over tasks;
-    `sees_more` is true when the algorithm's override gives it more demonstration data than the task does."""
+    `sees_more` is true when the algorithm's override gives it more demonstration data than the task does;
+    `dataset` names a task's own dataset as the suite gave it (the spec holds its converted folder)."""
 
     suite: str
     spec: dict[str, Any]
     task: str = field(default="", compare=False)
     sees_more: bool = field(default=False, compare=False)
+    dataset: str = field(default="", compare=False)
 
     @property
     def id(self) -> str:
@@ -214,6 +216,7 @@ class Job:
         demos = s["demonstrations"]
         settings = [f"{s['domain']} n{demos['trajectories']} k{demos['subsample']}"]
         settings += [v for v in (demos.get("keep"), s.get("episode_end")) if v not in (None, "every-kth", "truncation")]
+        settings += [Path(self.dataset).name] if self.dataset else []
         return " ".join([*settings, s["algorithm"], f"seed {s['seed']}"])
 
 
@@ -597,7 +600,7 @@ def _jobs(
             "dataset_sha256": dataset.digest,
             **({"dataset": str(dataset.path)} if task.dataset is not None else {}),  # the converted folder
         }
-        jobs.append(Job(spec.name, job_spec, task_name, sees_more))
+        jobs.append(Job(spec.name, job_spec, task_name, sees_more, task.dataset or ""))
     return jobs
 
 

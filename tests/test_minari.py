@@ -58,6 +58,10 @@ def test_an_exported_dataset_is_minaris_and_runs_to_the_same_rows(tmp_path: Path
     # named by its dataset, so that a suite can put it beside the shipped dataset's task
     assert set(original["task"]) == {"mountain-car n1 k10"}
     assert set(again["task"]) == {"mountain-car n1 k10 mountain-car-expert-v0"}
+    assert all(
+        label.startswith("mountain-car n1 k10 mountain-car-expert-v0 ")
+        for label in Store(tmp_path / "again").records()["label"]
+    )
 
 
 def record_cartpole(root: Path, episodes: int = 5) -> None:
