@@ -17,11 +17,10 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-import torch
 
 from algorithms.cbirl.equality_net import EqualityNet
 from algorithms.cbirl.reward import CaseBaseReward
-from benchmark import datasets
+from benchmark import checkpoints, datasets
 
 TIMES = range(0, 1001, 100)  # the steps of an episode at which the matched case is printed
 
@@ -36,7 +35,9 @@ def main(results: Path, job_id: str) -> None:
     spec = json.loads(pd.read_parquet(results / "_jobs" / f"{job_id}.parquet")["spec"].iloc[0])
     if spec.get("plugin", spec["algorithm"]) != "cbirl":  # a variant's label is its own; the registered name is cbirl
         raise SystemExit(f"{job_id} is a {spec['algorithm']} job; the probe reads CB-IRL's Equality Net")
-    state = torch.load(results / "_checkpoints" / f"{job_id}.pt", weights_only=False, map_location="cpu")
+    state = checkpoints.load(results / "_checkpoints" / f"{job_id}.pt", job_id)  # torch.load(weights_only=True)
+    if state is None:
+        raise SystemExit(f"{results}/_checkpoints: no readable checkpoint of {job_id} (run with --keep-checkpoints)")
     dataset = datasets.load(spec["domain"], None, spec.get("dataset"))
     demos, params = spec["demonstrations"], spec["params"]
     cases = list(dataset.view(demos["indices"], demos["subsample"], False, demos.get("keep", "every-kth")).observations)
