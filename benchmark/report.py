@@ -304,7 +304,7 @@ def provenance(records: pd.DataFrame) -> dict[str, Any]:
     """What produced the results: commits, package versions and dataset digests (each with its job count), and the
     spec hash (the job id) of every job."""
     if records.empty:
-        return {"commits": [], "versions": [], "datasets": [], "jobs": []}
+        return {"commits": [], "versions": [], "datasets": [], "jobs": [], "code_differs": []}
     specs = records["spec"].map(json.loads)
     commits = (records["commit"].fillna("unknown") + records["dirty"].map({True: " (dirty)", False: ""})).value_counts()
     datasets = pd.Series([f"{s['domain']}: {s['dataset_sha256']}" for s in specs]).value_counts()
@@ -313,6 +313,8 @@ def provenance(records: pd.DataFrame) -> dict[str, Any]:
         "versions": sorted(records["versions"].map(readable_versions).value_counts().items()),
         "datasets": sorted(datasets.items()),
         "jobs": sorted(zip(records["label"], records["job_id"], records["status"], strict=True)),
+        # rows of several commits stand together only where each algorithm's code fingerprint is the same
+        "code_differs": sorted(a for a, n in records.groupby("algorithm")["code"].nunique().items() if n > 1),
     }
 
 

@@ -3,6 +3,7 @@ escaping, a real headless browser, and the regression gate."""
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 from pathlib import Path
@@ -226,3 +227,24 @@ def test_the_papers_number_stands_beside_ours_only_under_the_papers_protocol_at_
 def test_report_of_an_empty_folder_is_a_clean_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["report", str(tmp_path)]) == 2
     assert "no finished jobs to report" in capsys.readouterr().err
+
+
+def test_provenance_names_the_algorithms_whose_code_differs_between_commits() -> None:
+    from benchmark.report import provenance
+
+    spec = json.dumps({"domain": "acrobot", "dataset_sha256": "x"})
+    records = pd.DataFrame(
+        {
+            "job_id": ["a", "b", "c", "d"],
+            "label": ["a", "b", "c", "d"],
+            "status": ["done"] * 4,
+            "algorithm": ["cbirl", "cbirl", "rl", "rl"],
+            "commit": ["c1", "c2", "c1", "c2"],
+            "dirty": [False] * 4,
+            "versions": [json.dumps({"torch": "2"})] * 4,
+            "spec": [spec] * 4,
+            "code": ["same", "same", "old", "new"],
+        }
+    )
+    assert provenance(records)["code_differs"] == ["rl"]
+    assert provenance(records[records["algorithm"] == "cbirl"])["code_differs"] == []
