@@ -453,14 +453,14 @@ def cmd_status(args: argparse.Namespace) -> int:
         console.print(f"{args.results}: no results")
         return 0
     done, stale = store.done_ids(), store.stale_ids()
-    failed = records[(records["status"] == "failed") & ~records["job_id"].isin(done)] if not records.empty else records
-    settled = done | set(failed["job_id"])
+    failed = [r for r in records.to_dict("records") if r["status"] == "failed" and r["job_id"] not in done]
+    settled = done | {record["job_id"] for record in failed}
     missing = [job["label"] for job_id, job in planned.items() if job_id not in settled]
     console.print(
         f"{args.results}: {len(planned) or len(records)} jobs: {len(done)} done ({len(stale)} of them stale), "
         f"{len(failed)} failed, {len(missing)} missing"
     )
-    for record in failed.to_dict("records"):
+    for record in failed:
         console.print("[red]failed[/]", Text(f"{record['label']}: {record['error']}"))
     for job_id in sorted(stale, key=lambda job_id: planned[job_id]["label"]):
         console.print(f"[yellow]stale[/]   {planned[job_id]['label']}: made by other code than this checkout's")

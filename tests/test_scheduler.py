@@ -144,6 +144,17 @@ def test_cli_status_lists_failed_and_missing_jobs(tmp_path: Path, capsys) -> Non
     assert "2 done (0 of them stale), 3 failed, 1 missing" in out and "planted failure" in out
 
 
+def test_cli_status_of_a_planned_folder_before_any_job_ran(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    path = tmp_path / "suite.yaml"
+    path.write_text(SUITE)
+    jobs = load_suite(path).jobs
+    Store(tmp_path / "out").write_plan(jobs)
+    assert main(["status", str(tmp_path / "out")]) == 1
+    out = capsys.readouterr().out
+    assert f"{len(jobs)} jobs: 0 done (0 of them stale), 0 failed, {len(jobs)} missing" in out
+    assert out.count("\nmissing ") == len(jobs)  # one line per job
+
+
 def test_training_diagnostics_are_stored_beside_the_rows(tmp_path: Path, chain_datasets: Path) -> None:
     path = tmp_path / "suite.yaml"
     path.write_text("""\
