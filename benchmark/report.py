@@ -53,7 +53,7 @@ class Report:
     sees_more: set[tuple[str, str]]  # (task, algorithm) pairs whose algorithm saw more demonstrations than the task
     excluded: list[str]  # algorithms left out of the cross-task aggregates, with the reason
     failed: list[dict[str, str]]
-    missing: list[str]
+    missing: list[str]  # missing_jobs: which seeds of which task and algorithms have not run
     few_seeds: list[str]
     stale: list[str]  # labels of jobs made by other code than this checkout's
     sweeps: list[dict[str, Any]]  # statistics.sweeps: tasks that differ in one demonstration setting only
@@ -183,7 +183,7 @@ def build(
         sees_more=sees_more,
         excluded=excluded,
         failed=[] if len(failed) == 0 else failed[["label", "error"]].sort_values("label").to_dict("records"),
-        missing=sorted(job["label"] for job_id, job in planned.items() if job_id not in settled),
+        missing=missing_jobs({job_id: job for job_id, job in planned.items() if job_id not in settled}, planned),
         few_seeds=few_seeds,
         stale=sorted(planned[job_id]["label"] for job_id in stale) + joined.stale,
         sweeps=sweeps,
@@ -197,6 +197,35 @@ def build(
         reps=reps,
         seed=seed,
     )
+
+
+def missing_jobs(missing: dict[str, Any], planned: dict[str, Any]) -> list[str]:
+    """One line per task and set of missing seeds, naming the algorithms (or "every algorithm") that lack them, so
+    that a suite half-run reads in a few lines rather than one per job. `missing` and `planned` are plan entries
+    (label, task, algorithm, seed) by job id."""
+    seeds: dict[tuple[str, str], list[int]] = {}
+    for job in missing.values():
+        seeds.setdefault((job["task"], job["algorithm"]), []).append(job["seed"])
+    algorithms: dict[tuple[str, str], list[str]] = {}
+    for (task, algorithm), missed in sorted(seeds.items()):
+        algorithms.setdefault((task, seed_ranges(missed)), []).append(algorithm)
+    order = {task: i for i, task in enumerate(dict.fromkeys(job["task"] for job in planned.values()))}
+    lines = []
+    for (task, missed), names in sorted(algorithms.items(), key=lambda item: (order[item[0][0]], item[0][1])):
+        every = {job["algorithm"] for job in planned.values() if job["task"] == task} == set(names)
+        lines.append(f"{task}: seeds {missed} of {'every algorithm' if every else ', '.join(names)}")
+    return lines
+
+
+def seed_ranges(seeds: list[int]) -> str:
+    """[0, 1, 2, 4] -> "0-2, 4"."""
+    ordered, runs = sorted(seeds), []
+    for seed in ordered:
+        if runs and seed == runs[-1][1] + 1:
+            runs[-1][1] = seed
+        else:
+            runs.append([seed, seed])
+    return ", ".join(str(a) if a == b else f"{a}-{b}" for a, b in runs)
 
 
 def labelled_diagnostics(store: Store, planned: dict[str, Any]) -> pd.DataFrame:
