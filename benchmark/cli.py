@@ -278,7 +278,7 @@ def confirmed(jobs: list[spec.Job], results: Path, yes: bool) -> bool:
     todo = [job for job in jobs if job.id not in done]
     if len(todo) <= CONFIRM_ABOVE or yes:
         return True
-    what = f"{len(todo)} jobs to run; {cost.summary(cost.estimate(todo))}"
+    what = f"{len(todo)} jobs to run; {cost.summary(todo)}"
     if not sys.stdin.isatty():
         Console(stderr=True, soft_wrap=True).print(f"[yellow]{what}[/]: rerun with --yes to run them")
         return False
@@ -364,7 +364,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
         f"{suite.source}: valid; {tasks} tasks ({len(suite.spec.tasks)} written), {len(variants)} algorithms "
         f"({len(suite.spec.algorithms)} entries: {', '.join(suite.spec.algorithms)}), {len(suite.jobs)} jobs"
     )
-    console.print(cost.summary(cost.estimate(suite.jobs)))
+    console.print(cost.summary(suite.jobs))
     return 0
 
 

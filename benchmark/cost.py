@@ -1,35 +1,40 @@
-"""What jobs cost, estimated from the measured cost table (reports/paper/cost.json, written by
-`python -m tests.benchmarks.cost_table`): env steps per second of each algorithm on each domain, seconds per
-evaluation, on the machine it was measured on."""
+"""What jobs cost, estimated from the measured cost tables (reports/SUITE/cost.json, written by
+`python -m tests.benchmarks.cost_table SUITE --out reports/SUITE/cost.json`): env steps per second of each algorithm
+on each domain, seconds per evaluation, on the machine it was measured on. The paper suite's table comes first; the
+others add the algorithms it does not run (e.g. cbirl-paper-fast's observation-only baselines)."""
 
 from __future__ import annotations
 
 import json
-from functools import cache
 from pathlib import Path
 from typing import Any
 
 from benchmark.spec import Job
 
-TABLE = Path(__file__).resolve().parent.parent / "reports" / "paper" / "cost.json"
+REPORTS = Path(__file__).resolve().parent.parent / "reports"
+FIRST = "paper"
+
+Table = dict[tuple[str, str], dict[str, Any]]
 
 
-@cache
-def table(path: Path = TABLE) -> dict[tuple[str, str], dict[str, Any]]:
-    """(domain, registered algorithm) -> measured row; empty where no table was committed."""
-    if not path.is_file():
-        return {}
-    data = json.loads(path.read_text())
-    return {(row["domain"], row["registered"]): row for row in data["rows"]}
+def tables(reports: Path = REPORTS) -> tuple[Table, list[Path]]:
+    """(domain, registered algorithm) -> measured row, from every committed table (the paper suite's wins where two
+    measured the same pair), and the files read; empty where none was committed."""
+    paths = sorted(reports.glob("*/cost.json"), key=lambda path: (path.parent.name != FIRST, path.parent.name))
+    merged: Table = {}
+    for path in paths:
+        for row in json.loads(path.read_text())["rows"]:
+            merged.setdefault((row["domain"], row["registered"]), row)
+    return merged, paths
 
 
-def estimate(jobs: list[Job]) -> tuple[float, int, int]:
+def estimate(jobs: list[Job], table: Table) -> tuple[float, int, int]:
     """(CPU-hours, jobs estimated, jobs) for `jobs`: budget / measured steps per second, plus their evaluations;
     a job whose domain and algorithm were never measured is left out of the hours and counted apart."""
     hours, known = 0.0, 0
     for job in jobs:
         spec = job.spec
-        row = table().get((spec["domain"], spec.get("plugin", spec["algorithm"])))
+        row = table.get((spec["domain"], spec.get("plugin", spec["algorithm"])))
         if row is None:
             continue
         known += 1
@@ -40,9 +45,14 @@ def estimate(jobs: list[Job]) -> tuple[float, int, int]:
     return hours, known, len(jobs)
 
 
-def summary(estimated: tuple[float, int, int]) -> str:
-    hours, known, total = estimated
+def summary(jobs: list[Job], reports: Path = REPORTS) -> str:
+    """One line: the estimated CPU time of `jobs`, and how many of them no table measured."""
+    table, paths = tables(reports)
+    hours, known, total = estimate(jobs, table)
     if not known:
-        return f"no cost estimate: none of the {total} jobs' algorithms was measured on its domain ({TABLE.name})"
+        return (
+            f"no cost estimate: none of the {total} jobs' algorithms was measured on its domain (reports/*/cost.json)"
+        )
     unknown = f", {total - known} not measured" if known < total else ""
-    return f"about {hours:.1f} CPU-hours for {known} jobs{unknown} (from {TABLE.relative_to(TABLE.parents[2])})"
+    read = ", ".join(str(path.relative_to(reports.parent)) for path in paths)
+    return f"about {hours:.1f} CPU-hours for {known} jobs{unknown} (from {read})"

@@ -97,3 +97,34 @@ def test_the_report_draws_score_against_each_sweep_and_tabulates_its_area(tmp_pa
     text = (tmp_path / "rendered" / "report.md").read_text()
     assert "## Robustness: sparser and fewer demonstrations" in text
     assert "(figures/sweep-mountain-car-subsample-1.png)" in text and "| expert |" in text.split("## Robustness")[1]
+
+
+def test_the_cost_estimate_adds_each_measured_job_and_counts_the_others_apart(tmp_path: Path) -> None:
+    import json
+
+    from benchmark import cost
+
+    def row(registered: str, rate: float) -> dict[str, object]:
+        return {
+            "domain": "mountain-car",
+            "registered": registered,
+            "env steps per s": rate,
+            "seconds": 1.0,
+            "s per evaluation": 0.5,
+            "episodes per evaluation": 1,
+        }
+
+    for name, rows in {"paper": [row("cbirl", 100.0)], "other": [row("cbirl", 1.0), row("gaifo", 50.0)]}.items():
+        (tmp_path / name).mkdir()
+        (tmp_path / name / "cost.json").write_text(json.dumps({"rows": rows}))
+    jobs = suite(tmp_path, GRID.replace("seeds: 2", "seeds: 1")).jobs  # 8 cbirl jobs, 4 gaifo (one variant per task)
+    table, paths = cost.tables(tmp_path)
+    assert [path.parent.name for path in paths] == ["paper", "other"]
+    assert table["mountain-car", "cbirl"]["env steps per s"] == 100  # the paper suite's table wins
+    # 200 steps at 100/s (cbirl) or 50/s (gaifo), and 2 evaluations of 2 episodes at 0.5 s per episode
+    assert cost.estimate(jobs, table) == pytest.approx(((8 * (2 + 2) + 4 * (4 + 2)) / 3600, 12, 12))
+    table.pop(("mountain-car", "gaifo"))
+    assert cost.estimate(jobs, table)[1:] == (8, 12)
+    line = cost.summary(jobs, tmp_path)
+    assert line.startswith("about 0.0 CPU-hours for 12 jobs (from ")
+    assert line.endswith(f"{tmp_path.name}/paper/cost.json, {tmp_path.name}/other/cost.json)")

@@ -2,6 +2,8 @@
 from short runs of each job's seed-0 settings, and the CPU-hours per job and for the whole suite projected from it.
 
     OMP_NUM_THREADS=1 python -m tests.benchmarks.cost_table paper --steps 10000 --out reports/paper/cost.json
+    OMP_NUM_THREADS=1 python -m tests.benchmarks.cost_table cbirl-paper-fast --steps 10000 \
+        --algorithm density,pwil,waifo,difo --out reports/cbirl-paper-fast/cost.json   # what the paper does not run
 
 The rate is the marginal one: (2s - s) steps over the difference of the training times of two runs of s and 2s
 steps, so that a fixed cost (building the learner, CB-IRL's pretraining) and a warm-up of random steps (DQN's
@@ -38,11 +40,13 @@ def main() -> None:
     parser.add_argument("suite")
     parser.add_argument("--steps", type=int, default=20_000, help="env steps of each short run")
     parser.add_argument("--out", type=Path, help="write the table as JSON here")
+    parser.add_argument("--algorithm", help="measure only these entries (comma-separated)")
     args = parser.parse_args()
     suite = load_suite(args.suite)
+    wanted = set(args.algorithm.split(",")) if args.algorithm else {job.spec["algorithm"] for job in suite.jobs}
     rows = []
     seen: set[tuple[str, str]] = set()
-    for job in suite.jobs:
+    for job in (job for job in suite.jobs if job.spec["algorithm"] in wanted):
         key = (job.task, job.spec["algorithm"])
         if key in seen:
             continue
