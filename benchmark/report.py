@@ -58,6 +58,7 @@ class Report:
     stale: list[str]  # labels of jobs made by other code than this checkout's
     sweeps: list[dict[str, Any]]  # statistics.sweeps: tasks that differ in one demonstration setting only
     areas: pd.DataFrame  # algorithm x sweep: the area under its final IQM against the sweep's values
+    limits: pd.DataFrame  # algorithm x subsample sweep: the sparsest rate up to which it still learns
     diagnostics: pd.DataFrame  # when asked: task, algorithm, seed, step, name, value (what training logged)
     references_added: list[str]  # reference rows placed beside these results: task, algorithms, folder
     references_refused: list[str]  # reference folders or tasks refused, with the reason
@@ -188,6 +189,7 @@ def build(
         stale=sorted(planned[job_id]["label"] for job_id in stale) + joined.stale,
         sweeps=sweeps,
         areas=areas,
+        limits=sweep_limits(final, sweeps),
         diagnostics=labelled_diagnostics(store, planned) if diagnostics else pd.DataFrame(),
         references_added=joined.added,
         references_refused=joined.refused,
@@ -299,6 +301,25 @@ def sweep_areas(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFra
                 )
     table = pd.DataFrame(records, columns=["sweep", "algorithm", "area"])
     return table.pivot(index="algorithm", columns="sweep", values="area") if records else pd.DataFrame()
+
+
+def sweep_limits(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFrame:
+    """Algorithm x subsample sweep: the sparsest subsampling rate up to which the algorithm still learns, i.e. its
+    final IQM is at least claims.COLLAPSED (the claims' "can no longer learn" rule) at that rate and every denser one:
+    "all" where it never falls below, "none" where it already does on every state; where it ran at every rate."""
+    records = []
+    for sweep in (sweep for sweep in sweeps if sweep["axis"] == "subsample"):
+        names = [task for _, task in sweep["tasks"]]
+        table = final[final["task"].isin(names)].pivot(index="algorithm", columns="task", values="iqm")
+        for algorithm, row in table.iterrows():
+            if row[names].notna().all():
+                learns = row[names].to_numpy() >= claims.COLLAPSED
+                fails = int(np.argmin(learns)) if not learns.all() else len(names)
+                limit = "all" if fails == len(names) else "none" if fails == 0 else str(sweep["tasks"][fails - 1][0])
+                name = f"{sweep['domain']}, n{sweep['fixed']}"
+                records.append({"sweep": name, "algorithm": algorithm, "learns up to": limit})
+    table = pd.DataFrame(records, columns=["sweep", "algorithm", "learns up to"])
+    return table.pivot(index="algorithm", columns="sweep", values="learns up to") if records else pd.DataFrame()
 
 
 def our_references(domains: list[str]) -> dict[str, tuple[float, float]]:
@@ -413,6 +434,7 @@ def render(report: Report, out: Path) -> list[Path]:
         "min_runs_interval": statistics.MIN_RUNS_INTERVAL,
         "steps": steps,
         "fewest_seeds": claims.FEWEST_SEEDS,
+        "collapsed": claims.COLLAPSED,
     }
     written = []
     for name, autoescape in (("report.md", False), ("report.html", True)):

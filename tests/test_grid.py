@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 from benchmark.cli import main
@@ -93,10 +94,29 @@ def test_the_report_draws_score_against_each_sweep_and_tabulates_its_area(tmp_pa
         ("trajectories", 5, [1, 3]), ("trajectories", 10, [1, 3]),
     ]  # fmt: skip
     assert built.areas.loc["expert"].min() > 0.9 and built.areas.loc["random"].abs().max() < 0.1
+    assert set(built.limits.loc["expert"]) == {"all"} and set(built.limits.loc["random"]) == {"none"}
     report.render(built, tmp_path / "rendered")
     text = (tmp_path / "rendered" / "report.md").read_text()
     assert "## Robustness: sparser and fewer demonstrations" in text
     assert "(figures/sweep-mountain-car-subsample-1.png)" in text and "| expert |" in text.split("## Robustness")[1]
+    assert "Where each method stops learning" in text and "| mountain-car, n1 | mountain-car, n3 |" in text
+
+
+def test_a_method_learns_up_to_the_rate_before_its_first_failure() -> None:
+    from benchmark import report
+
+    sweep = {"domain": "acrobot", "axis": "subsample", "fixed": 1, "tasks": [(1, "k1"), (5, "k5"), (10, "k10")]}
+    iqm = {"a": [0.9, 0.6, 0.1], "b": [0.9, 0.2, 0.8], "c": [0.4, 0.9, 0.9], "d": [0.5, 0.5, 0.5], "e": [0.9, 0.9]}
+    final = pd.DataFrame(
+        [
+            {"algorithm": a, "task": f"k{k}", "iqm": v}
+            for a, vs in iqm.items()
+            for k, v in zip((1, 5, 10), vs, strict=False)
+        ]
+    )
+    limits = report.sweep_limits(final, [sweep, {**sweep, "axis": "trajectories"}])
+    # a falls at 10; b at 5, whatever it does at 10; c already on every state; d never; e did not run at k10
+    assert limits["acrobot, n1"].to_dict() == {"a": "5", "b": "1", "c": "none", "d": "all"}
 
 
 def test_the_cost_estimate_adds_each_measured_job_and_counts_the_others_apart(tmp_path: Path) -> None:
