@@ -98,8 +98,10 @@ def test_the_report_draws_score_against_each_sweep_and_tabulates_its_area(tmp_pa
     report.render(built, tmp_path / "rendered")
     text = (tmp_path / "rendered" / "report.md").read_text()
     assert "## Robustness: sparser and fewer demonstrations" in text
-    assert "(figures/sweep-mountain-car-subsample-1.png)" in text and "| expert |" in text.split("## Robustness")[1]
-    assert "Where each method stops learning" in text and "| mountain-car, n1 | mountain-car, n3 |" in text
+    section = text.split("## Robustness")[1].split("\n## ")[0]
+    assert "(figures/sweep-mountain-car-subsample-1.png)" in section and "| expert\\* | 1." in section  # its area
+    assert "Where each method stops learning" in section and "| mountain-car, n1 | mountain-car, n3 |" in section
+    assert "| expert\\* | all | all |" in section and "| random | none | none |" in section
 
 
 def test_a_method_learns_up_to_the_rate_before_its_first_failure() -> None:
