@@ -4,8 +4,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import signal
 import sys
-from collections.abc import Callable
+import threading
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 
 import gymnasium as gym
@@ -216,18 +219,40 @@ def _bootstrap_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=at_least(0), default=0, help="bootstrap seed (default 0)")
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, as `kill PID` or a cluster scheduler sends it, raised in the main thread so that a run stops as on
+    Ctrl-C: workers stopped, finished jobs kept. (A run started with `&` from a script ignores SIGINT, and Python's
+    default for SIGTERM would end the driver at once, leaving its workers to notice on their own.)"""
+
+
+def _raise_terminated(signum: int, frame: object) -> None:
+    raise Terminated
+
+
+@contextmanager
+def sigterm_stops_like_ctrl_c() -> Iterator[None]:
+    if threading.current_thread() is not threading.main_thread():  # only the main thread may set handlers
+        yield
+        return
+    previous = signal.signal(signal.SIGTERM, _raise_terminated)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
-        return COMMANDS[args.command](args)
+        with sigterm_stops_like_ctrl_c():
+            return COMMANDS[args.command](args)
     except USER_ERRORS as error:
         Console(stderr=True, soft_wrap=True).print("[red]error:[/]", Text(str(error)))
         return 2
-    except KeyboardInterrupt:
-        Console(stderr=True, soft_wrap=True).print(
-            "[yellow]interrupted[/]: finished jobs are stored; rerun to do the rest"
-        )
-        return 130
+    except KeyboardInterrupt as stop:
+        how = "terminated" if isinstance(stop, Terminated) else "interrupted"
+        Console(stderr=True, soft_wrap=True).print(f"[yellow]{how}[/]: finished jobs are stored; rerun to do the rest")
+        return 128 + signal.SIGTERM if how == "terminated" else 130
 
 
 def cmd_run(args: argparse.Namespace) -> int:

@@ -94,7 +94,16 @@ def test_a_killed_worker_costs_one_attempt_of_one_job(tmp_path: Path, retries: i
         assert "worker died 1 times" in records.loc["rl", "error"]
 
 
-def test_ctrl_c_stops_cleanly_keeping_what_finished(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    "stop, to_group, status",
+    [
+        (signal.SIGINT, True, 130),  # a terminal's Ctrl-C: the whole process group
+        (signal.SIGTERM, False, 143),  # `kill PID` of a run in the background, which ignores SIGINT
+    ],
+)
+def test_ctrl_c_or_sigterm_stops_cleanly_keeping_what_finished(
+    tmp_path: Path, stop: signal.Signals, to_group: bool, status: int
+) -> None:
     path, results = suite_file(tmp_path, seeds=3, budget=20_000, every=10_000), tmp_path / "out"
     command = [sys.executable, "-m", "benchmark.cli", "run", str(path), "--results", str(results), "--no-report"]
     # A test before this one may leave SIGINT ignored in pytest (Ray does), and a child inherits that: a user's shell
@@ -111,10 +120,10 @@ def test_ctrl_c_stops_cleanly_keeping_what_finished(tmp_path: Path) -> None:
     while len(list((results / "_jobs").glob("*.parquet"))) < 3 and time.time() < deadline:  # the random jobs
         time.sleep(0.05)
     workers = workers_of(run.pid)
-    os.killpg(run.pid, signal.SIGINT)  # what a terminal's Ctrl-C does: the whole process group
+    (os.killpg if to_group else os.kill)(run.pid, stop)
     output = run.communicate(timeout=60)[0]
-    assert run.returncode == 130, output
-    assert "interrupted" in output and "Traceback" not in output
+    assert run.returncode == status, output
+    assert ("interrupted" if stop == signal.SIGINT else "terminated") in output and "Traceback" not in output
     done = Store(results).done_ids()
     assert 3 <= len(done) < 6
     time.sleep(1)
