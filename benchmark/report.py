@@ -120,7 +120,7 @@ def build(
     if planned and not records.empty:  # the user's jobs no longer in the suite are not reported
         own = records["job_id"].isin(set(store.records()["job_id"]))
         records = records[~own | records["job_id"].isin(planned)]
-    tasks = sorted(rows["task"].unique())
+    tasks = sorted(rows["task"].unique(), key=statistics.task_order)
     scores = statistics.run_scores(rows)
 
     final = statistics.final_scores(rows)
@@ -151,6 +151,7 @@ def build(
     lowest, highest = float(scores["score"].min()), float(scores["score"].max())
     taus = np.round(np.linspace(min(0.0, np.floor(lowest * 4) / 4), max(1.0, np.ceil(highest * 4) / 4), 41), 6)
     efficiency = statistics.steps_to_threshold(curves).pivot(index="task", columns="algorithm", values="first step")
+    efficiency = efficiency.reindex([task for task in tasks if task in efficiency.index])
 
     max_seeds = final.groupby("task")["seeds"].transform("max")
     few_seeds = [
@@ -347,7 +348,9 @@ def job_cost(rows: pd.DataFrame, records: pd.DataFrame) -> pd.DataFrame:
     table = pd.DataFrame(
         {"jobs": seconds.size(), "minutes per job": seconds.median() / 60, "CPU-hours": seconds.sum() / 3600}
     )
-    return table.reset_index()[columns]
+    table = table.reset_index()[columns]
+    in_order = sorted(range(len(table)), key=lambda i: statistics.task_order(table.at[i, "task"]))  # stable
+    return table.iloc[in_order].reset_index(drop=True)
 
 
 def provenance(records: pd.DataFrame) -> dict[str, Any]:

@@ -10,6 +10,7 @@ this stack (arch draws from numpy's global generator), so every bootstrap here r
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Hashable, Iterator
 from contextlib import contextmanager
 
@@ -22,6 +23,11 @@ AGGREGATES = ("IQM", "median", "mean", "optimality gap")
 # has about [min, max] for its interval: below these counts reports say so instead of printing an IQM or a CI.
 MIN_RUNS_IQM = 4
 MIN_RUNS_INTERVAL = 5
+
+
+def task_order(task: str) -> list[str | int]:
+    """A sort key that reads the numbers in a task's name as numbers: "acrobot n1 k2" before "acrobot n1 k10"."""
+    return [int(part) if part.isdigit() else part for part in re.split(r"(\d+)", task)]
 
 
 @contextmanager
@@ -185,7 +191,9 @@ def final_scores(rows: pd.DataFrame) -> pd.DataFrame:
             "sees_more": grouped["sees_more"].first() if "sees_more" in rows else False,
         }
     )
-    return table.reset_index().sort_values(["task", "privileged", "algorithm"], ignore_index=True)
+    table = table.reset_index()
+    keys = zip(table["task"].map(task_order), table["privileged"], table["algorithm"], strict=True)
+    return table.iloc[sorted(range(len(table)), key=list(keys).__getitem__)].reset_index(drop=True)
 
 
 def sweeps(tasks: dict[str, dict[str, object]]) -> list[dict[str, object]]:

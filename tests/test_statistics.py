@@ -48,6 +48,15 @@ def test_final_scores_are_quantiles_over_every_episode_of_every_seed() -> None:
     assert list(final.index) == ["x", "expert"]  # privileged references after the others
 
 
+def test_final_scores_list_tasks_by_the_numbers_in_their_names() -> None:
+    tasks = ["b n1 k10", "a n5 k10", "b n1 k2", "b n1 k1", "b n5 k10"]
+    rows = rows_of({(task, algorithm, 0, 100): [0.5] for task in tasks for algorithm in ("z", "expert", "y")})
+    final = statistics.final_scores(rows)
+    assert final["task"].drop_duplicates().tolist() == ["a n5 k10", "b n1 k1", "b n1 k2", "b n1 k10", "b n5 k10"]
+    assert final["algorithm"].tolist()[:3] == ["y", "z", "expert"]  # within a task, privileged references last
+    assert statistics.task_order("b n1 k10") > statistics.task_order("b n1 k2")
+
+
 def test_iqm_is_the_mean_of_the_middle_half() -> None:
     assert statistics.iqm(np.array([[1.0], [2.0], [3.0], [4.0], [5.0], [6.0], [7.0], [100.0]])) == pytest.approx(4.5)
 
