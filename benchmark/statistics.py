@@ -5,7 +5,9 @@ scaled_return. A *run* is one seed of one (task, algorithm); its *score* is the 
 episodes at its last evaluation. rliable takes, per algorithm, a score matrix of shape (runs, tasks).
 
 rliable's intervals come from a stratified bootstrap whose `random_state` argument does not make them repeatable on
-this stack (arch draws from numpy's global generator), so every bootstrap here runs inside `numpy_seeded(seed)`.
+this stack (arch draws from numpy's global generator), so every bootstrap here runs inside `numpy_seeded(seed)`, and
+each key's on its own: rliable draws every key's resamples from one stream in turn, so that a key's interval would
+shift when another algorithm's rows are added to a report.
 """
 
 from __future__ import annotations
@@ -86,15 +88,19 @@ def interval_estimates(
         matrices: per key, a (runs, tasks) score matrix.
         func: the statistic: a score matrix -> a vector.
         reps: bootstrap repetitions.
-        seed: seeds numpy's global generator, which rliable draws from.
+        seed: seeds numpy's global generator, which rliable draws from, afresh for each key: a key's interval
+            depends only on its own scores.
 
     Returns:
         Per key: (point, lower, upper) of func's outputs."""
     from rliable import library
 
-    with numpy_seeded(seed):
-        points, intervals = library.get_interval_estimates(matrices, func, reps=reps)
-    return {key: (np.atleast_1d(points[key]), intervals[key][0], intervals[key][1]) for key in matrices}
+    estimates = {}
+    for key, matrix in matrices.items():
+        with numpy_seeded(seed):
+            points, intervals = library.get_interval_estimates({key: matrix}, func, reps=reps)
+        estimates[key] = (np.atleast_1d(points[key]), intervals[key][0], intervals[key][1])
+    return estimates
 
 
 def aggregates(matrices: dict[str, np.ndarray], reps: int, seed: int) -> pd.DataFrame:
@@ -145,15 +151,18 @@ def performance_profiles(
         matrices: per algorithm, a (runs, tasks) score matrix.
         taus: the score thresholds.
         reps: bootstrap repetitions.
-        seed: seeds numpy's global generator.
+        seed: seeds numpy's global generator, afresh for each algorithm (as in `interval_estimates`).
 
     Returns:
         Per algorithm: the fraction of runs scoring above each tau (len(taus)) and its 95% CI (2 x len(taus))."""
     from rliable import library
 
-    with numpy_seeded(seed):
-        profiles, intervals = library.create_performance_profile(matrices, taus, reps=reps)
-    return {key: (profiles[key], intervals[key]) for key in matrices}
+    profiles = {}
+    for key, matrix in matrices.items():
+        with numpy_seeded(seed):
+            profile, interval = library.create_performance_profile({key: matrix}, taus, reps=reps)
+        profiles[key] = (profile[key], interval[key])
+    return profiles
 
 
 def learning_curves(rows: pd.DataFrame) -> pd.DataFrame:

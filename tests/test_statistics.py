@@ -77,6 +77,17 @@ def test_aggregates_point_estimates_and_intervals() -> None:
     assert not table.reset_index().equals(other)
 
 
+def test_an_algorithms_intervals_do_not_depend_on_the_other_algorithms_in_a_report() -> None:
+    x = np.array([[0.0, 0.5], [1.0, 1.5], [2.0, 0.1], [0.4, 0.2], [0.9, 0.3]])
+    alone = statistics.aggregates({"x": x}, reps=300, seed=0).set_index("algorithm").loc["x"]
+    beside = statistics.aggregates({"w": x[::-1] + 1, "x": x}, reps=300, seed=0).set_index("algorithm").loc["x"]
+    assert alone.equals(beside)
+    taus = np.linspace(0, 2, 9)
+    profile_alone = statistics.performance_profiles({"x": x}, taus, reps=300, seed=0)["x"][1]
+    profile_beside = statistics.performance_profiles({"w": x + 1, "x": x}, taus, reps=300, seed=0)["x"][1]
+    assert np.array_equal(profile_alone, profile_beside)
+
+
 def test_probability_of_improvement_counts_pairs_and_ties() -> None:
     matrices = {"x": np.array([[3.0], [1.0]]), "y": np.array([[2.0], [1.0]])}
     table = statistics.probability_of_improvement(matrices)
