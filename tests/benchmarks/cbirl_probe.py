@@ -1,12 +1,15 @@
 """Where does a CB-IRL run stall: in its reward, or in its policy? Read a finished job's kept checkpoint (`bench run
 ... --keep-checkpoints`) and report which case-base state its Equality Net matches along the dataset's expert
-trajectories the run never saw, and along the agent's own last training episodes (its replay buffer).
+trajectories the run never saw, and along the agent's own last training episodes (its replay buffer), with each
+episode's mean reward per step and its discounted return up to its end (the learner's gamma); and how similar E finds
+consecutive cases.
 
     python -m tests.benchmarks.cbirl_probe results/cbirl-half-cheetah b3eff040884c6f6a
 
 If the matched position rises with time along unseen expert trajectories, E measures progress as the paper means it
 and the reward can guide a policy; if the agent's episodes then stop at an early case, the policy has not learned to
-follow it (e.g. a local optimum near the start), which no change to E or to the demonstration would fix.
+follow it (e.g. a local optimum near the start), which no change to E or to the demonstration would fix. If the
+agent's episodes earn more mean reward than the expert's while going less far, the reward itself has a local optimum.
 """
 
 from __future__ import annotations
@@ -22,7 +25,7 @@ from algorithms.cbirl.equality_net import EqualityNet
 from algorithms.cbirl.reward import CaseBaseReward
 from benchmark import checkpoints, datasets
 
-TIMES = range(0, 1001, 100)  # the steps of an episode at which the matched case is printed
+TIMES = 11  # the matched case is printed at this many evenly spaced steps of each episode
 
 
 def matched_cases(reward: CaseBaseReward, states: np.ndarray) -> np.ndarray:
@@ -47,8 +50,14 @@ def main(results: Path, job_id: str) -> None:
     reward.refresh(net)
     print(
         f"{job_id}: {spec['domain']}, seed {spec['seed']}, checkpoint at {state['steps']} steps; case base of "
-        f"{sum(len(c) for c in cases)} states; matched case at steps {TIMES.start}..{TIMES.stop - 1} by {TIMES.step}"
+        f"{sum(len(c) for c in cases)} states; matched case at {TIMES} evenly spaced steps of each episode"
     )
+    between = reward.similarity(cases[0])  # the first trajectory's cases (its columns come first) against all
+    print(
+        "  E(case j, case j + 1) of the first trajectory: "
+        + " ".join(f"{between[j, j + 1]:.2f}" for j in range(len(cases[0]) - 1))
+    )
+    gamma = params.get("hyperparameters", {}).get("gamma", 0.99)
     observations = dataset.array("observations")
     unseen = [i for i in range(dataset.trajectories) if i not in demos["indices"]][:4]
     for name, states in [
@@ -56,9 +65,13 @@ def main(results: Path, job_id: str) -> None:
         *((f"agent episode {k}", state["algorithm"]["buffer"][k].numpy()) for k in (-3, -2, -1)),
     ]:
         cases_at = matched_cases(reward, states)
+        steps = np.linspace(0, len(states) - 1, TIMES).round().astype(int)
+        rewards = reward(states[1 : datasets.episode_end(states) + 1].astype(np.float32))  # r(s_1) .. r(s_end)
         print(
-            f"  {name:20s} last coordinate at the end {states[-1, -1]:7.1f}; matched: "
-            + " ".join(f"{c:3d}" for c in cases_at[list(TIMES)[: len(states)]])
+            f"  {name:20s} last coordinate at the end {states[-1, -1]:8.3g}; reward per step "
+            f"{reward(states[1:].astype(np.float32)).mean():4.2f}, return to the end "
+            f"{rewards @ gamma ** np.arange(len(rewards)):5.1f}; matched: "
+            + " ".join(f"{c:3d}" for c in cases_at[steps])
         )
     furthest = [int(matched_cases(reward, t.numpy()).max()) for t in state["algorithm"]["buffer"]]
     print(
