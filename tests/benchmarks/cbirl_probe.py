@@ -9,7 +9,7 @@ consecutive cases.
 If the matched position rises with time along unseen expert trajectories, E measures progress as the paper means it
 and the reward can guide a policy; if the agent's episodes then stop at an early case, the policy has not learned to
 follow it (e.g. a local optimum near the start), which no change to E or to the demonstration would fix. If the
-agent's episodes earn more mean reward than the expert's while going less far, the reward itself has a local optimum.
+agent's episodes earn a larger return than the expert's while going less far, the reward itself has a local optimum.
 """
 
 from __future__ import annotations
