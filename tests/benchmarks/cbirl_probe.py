@@ -68,7 +68,8 @@ def main(results: Path, job_id: str) -> None:
         steps = np.linspace(0, len(states) - 1, TIMES).round().astype(int)
         rewards = reward(states[1 : datasets.episode_end(states) + 1].astype(np.float32))  # r(s_1) .. r(s_end)
         print(
-            f"  {name:20s} last coordinate at the end {states[-1, -1]:8.3g}; reward per step "
+            f"  {name:20s} first coordinate in [{states[:, 0].min():.3g}, {states[:, 0].max():.3g}], last at the end "
+            f"{states[-1, -1]:.3g}; reward per step "
             f"{reward(states[1:].astype(np.float32)).mean():4.2f}, return to the end "
             f"{rewards @ gamma ** np.arange(len(rewards)):5.1f}; matched: "
             + " ".join(f"{c:3d}" for c in cases_at[steps])
