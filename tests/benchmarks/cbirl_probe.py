@@ -66,12 +66,12 @@ def main(results: Path, job_id: str) -> None:
     ]:
         cases_at = matched_cases(reward, states)
         steps = np.linspace(0, len(states) - 1, TIMES).round().astype(int)
-        rewards = reward(states[1 : datasets.episode_end(states) + 1].astype(np.float32))  # r(s_1) .. r(s_end)
+        rewards = reward(states[1:].astype(np.float32))  # r(s_1) .. r(s_H)
+        to_end = rewards[: datasets.episode_end(states)]  # r(s_1) .. r(s_end)
         print(
             f"  {name:20s} first coordinate in [{states[:, 0].min():.3g}, {states[:, 0].max():.3g}], last at the end "
             f"{states[-1, -1]:.3g}; reward per step "
-            f"{reward(states[1:].astype(np.float32)).mean():4.2f}, return to the end "
-            f"{rewards @ gamma ** np.arange(len(rewards)):5.1f}; matched: "
+            f"{rewards.mean():4.2f}, return to the end {to_end @ gamma ** np.arange(len(to_end)):5.1f}; matched: "
             + " ".join(f"{c:3d}" for c in cases_at[steps])
         )
     furthest = [int(matched_cases(reward, t.numpy()).max()) for t in state["algorithm"]["buffer"]]
