@@ -153,12 +153,7 @@ def build(
     efficiency = statistics.steps_to_threshold(curves).pivot(index="task", columns="algorithm", values="first step")
     efficiency = efficiency.reindex([task for task in tasks if task in efficiency.index])
 
-    max_seeds = final.groupby("task")["seeds"].transform("max")
-    few_seeds = [
-        f"{r['algorithm']} on {r['task']}: {r['seeds']} seeds, others {m}"
-        for r, m in zip(final.to_dict("records"), max_seeds, strict=True)
-        if r["seeds"] < m
-    ]
+    few_seeds = fewer_seeds(final)
     sweeps = statistics.sweeps(task_settings(rows, records, planned))
     areas = sweep_areas(final, sweeps)
     done, stale = store.done_ids(), store.stale_ids()
@@ -218,6 +213,23 @@ def missing_jobs(missing: dict[str, Any], planned: dict[str, Any]) -> list[str]:
         every = {job["algorithm"] for job in planned.values() if job["task"] == task} == set(names)
         lines.append(f"{task}: seeds {missed} of {'every algorithm' if every else ', '.join(names)}")
     return lines
+
+
+def fewer_seeds(final: pd.DataFrame) -> list[str]:
+    """One line per algorithm with fewer seeds on a task than the task's best-served algorithm has.
+
+    final: one row per (task, algorithm), with columns task, algorithm and seeds (how many runs it has).
+    """
+    most = final.groupby("task")["seeds"].transform("max")
+    return [
+        f"{r['algorithm']} on {r['task']}: {plural(r['seeds'], 'seed')}, others {m}"
+        for r, m in zip(final.to_dict("records"), most, strict=True)
+        if r["seeds"] < m
+    ]
+
+
+def plural(count: int, noun: str) -> str:
+    return f"{count} {noun}" + ("" if count == 1 else "s")
 
 
 def seed_ranges(seeds: list[int]) -> str:

@@ -261,3 +261,14 @@ def test_missing_jobs_read_as_one_line_per_task_and_missing_seeds() -> None:
         "k1: seeds 0-1, 3-4 of bco",
         "k1: seeds 1, 3-4 of cbirl",
     ]
+
+
+def test_fewer_seeds_names_each_short_algorithm_with_its_count() -> None:
+    final = pd.DataFrame(
+        {
+            "task": ["hc", "hc", "hc", "mc", "mc"],
+            "algorithm": ["cbirl", "gail", "bco", "cbirl", "gail"],
+            "seeds": [5, 1, 3, 2, 2],
+        }
+    )
+    assert report.fewer_seeds(final) == ["gail on hc: 1 seed, others 5", "bco on hc: 3 seeds, others 5"]
