@@ -351,12 +351,16 @@ def our_references(domains: list[str]) -> dict[str, tuple[float, float]]:
 def job_cost(rows: pd.DataFrame, records: pd.DataFrame) -> pd.DataFrame:
     """What the reported jobs took, as their job table recorded it: per task and algorithm, the jobs with rows, the
     median minutes per job and the CPU-hours in all (training and evaluation; each job runs on one worker with one
-    torch thread, so its wall time is its CPU time; a resumed job counts the part after its last checkpoint)."""
+    torch thread, so its wall time is its CPU time). The job table times only a resumed job's last stretch; the
+    seconds it spent before are the wall time its rows recorded at the checkpoint it resumed from."""
     columns = ["task", "algorithm", "jobs", "minutes per job", "CPU-hours"]
     if records.empty:
         return pd.DataFrame(columns=columns)
     jobs = records.assign(task=records["job_id"].map(rows.groupby("job_id")["task"].first()))  # NaN: no rows, failed
-    seconds = (jobs["train_seconds"] + jobs["eval_seconds"]).groupby([jobs["task"], jobs["algorithm"]])
+    resumed_from = rows["job_id"].map(jobs.set_index("job_id")["resumed_from"])
+    before = rows[rows["step"] <= resumed_from].groupby("job_id")["wall_time"].max()
+    seconds = jobs["train_seconds"] + jobs["eval_seconds"] + jobs["job_id"].map(before).fillna(0.0)
+    seconds = seconds.groupby([jobs["task"], jobs["algorithm"]])
     table = pd.DataFrame(
         {"jobs": seconds.size(), "minutes per job": seconds.median() / 60, "CPU-hours": seconds.sum() / 3600}
     )

@@ -272,3 +272,29 @@ def test_fewer_seeds_names_each_short_algorithm_with_its_count() -> None:
         }
     )
     assert report.fewer_seeds(final) == ["gail on hc: 1 seed, others 5", "bco on hc: 3 seeds, others 5"]
+
+
+def test_a_resumed_jobs_cost_counts_the_seconds_before_its_checkpoint() -> None:
+    # Job "a" ran 100 s to its checkpoint at step 20, was killed, and resumed for 50 s of training and 10 of
+    # evaluation; job "b" ran once for 70 s. Each has one row per evaluation step, its wall time so far.
+    rows = pd.DataFrame(
+        {
+            "job_id": ["a", "a", "a", "b", "b"],
+            "task": ["mc"] * 5,
+            "step": [10, 20, 30, 10, 20],
+            "wall_time": [40.0, 100.0, 160.0, 30.0, 70.0],
+        }
+    )
+    records = pd.DataFrame(
+        {
+            "job_id": ["a", "b"],
+            "algorithm": ["cbirl", "cbirl"],
+            "train_seconds": [50.0, 60.0],
+            "eval_seconds": [10.0, 10.0],
+            "resumed_from": [20, 0],
+        }
+    )
+    cost = report.job_cost(rows, records).iloc[0]
+    assert cost["jobs"] == 2
+    assert cost["CPU-hours"] == pytest.approx((160 + 70) / 3600)
+    assert cost["minutes per job"] == pytest.approx((160 + 70) / 2 / 60)
