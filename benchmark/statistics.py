@@ -73,10 +73,17 @@ def score_matrices(scores: pd.DataFrame, tasks: list[str]) -> dict[str, np.ndarr
 
 
 def iqm(scores: np.ndarray) -> float:
-    """Interquartile mean: the mean of the middle 50% of all scores (rliable's aggregate_iqm)."""
-    from rliable import metrics
+    """Interquartile mean: the mean of the middle 50% of all scores, of any shape.
 
-    return float(metrics.aggregate_iqm(scores))
+    rliable's aggregate_iqm is scipy's `trim_mean(scores, 0.25, axis=None)`; this is that function's own computation
+    (the same partition, the same slice, the same mean: the same float) without scipy's per-call argument handling,
+    which cost 0.4 ms a call: a report bootstraps every (task, algorithm) 2000 times, and that handling was half its
+    time."""
+    flat = np.ravel(scores)
+    if flat.size == 0:
+        return float("nan")
+    cut = int(0.25 * flat.size)
+    return float(np.mean(np.partition(flat, (cut, flat.size - cut - 1))[cut : flat.size - cut]))
 
 
 def interval_estimates(
@@ -112,7 +119,7 @@ def aggregates(matrices: dict[str, np.ndarray], reps: int, seed: int) -> pd.Data
     def func(x: np.ndarray) -> np.ndarray:
         return np.array(
             [
-                metrics.aggregate_iqm(x),
+                iqm(x),
                 metrics.aggregate_median(x),
                 metrics.aggregate_mean(x),
                 metrics.aggregate_optimality_gap(x, 1.0),

@@ -61,6 +61,19 @@ def test_iqm_is_the_mean_of_the_middle_half() -> None:
     assert statistics.iqm(np.array([[1.0], [2.0], [3.0], [4.0], [5.0], [6.0], [7.0], [100.0]])) == pytest.approx(4.5)
 
 
+def test_iqm_is_rliables_float_for_float_on_every_size_and_shape() -> None:
+    # bit for bit, not approx: the committed reports' IQMs and intervals must not move by a rounding
+    from rliable import metrics
+
+    rng = np.random.default_rng(0)
+    for runs in range(1, 13):
+        for tasks in (1, 3):
+            scores = rng.normal(size=(runs, tasks)) * 10.0 ** rng.integers(-3, 4)
+            scores[rng.random(scores.shape) < 0.3] = 0.5  # ties, as with runs stuck at the random policy
+            assert statistics.iqm(scores) == float(metrics.aggregate_iqm(scores)), (runs, tasks)
+    assert np.isnan(statistics.iqm(np.empty((0, 2))))
+
+
 def test_aggregates_point_estimates_and_intervals() -> None:
     matrices = {"x": np.array([[0.0, 0.5], [1.0, 1.5], [2.0, 0.1], [0.4, 0.2]])}
     table = statistics.aggregates(matrices, reps=500, seed=0).set_index("algorithm")
