@@ -204,14 +204,17 @@ def missing_jobs(missing: dict[str, Any], planned: dict[str, Any]) -> list[str]:
     seeds: dict[tuple[str, str], list[int]] = {}
     for job in missing.values():
         seeds.setdefault((job["task"], job["algorithm"]), []).append(job["seed"])
-    algorithms: dict[tuple[str, str], list[str]] = {}
+    algorithms: dict[tuple[str, tuple[int, ...]], list[str]] = {}
     for (task, algorithm), missed in sorted(seeds.items()):
-        algorithms.setdefault((task, seed_ranges(missed)), []).append(algorithm)
+        algorithms.setdefault((task, tuple(sorted(missed))), []).append(algorithm)
     order = {task: i for i, task in enumerate(dict.fromkeys(job["task"] for job in planned.values()))}
     lines = []
     for (task, missed), names in sorted(algorithms.items(), key=lambda item: (order[item[0][0]], item[0][1])):
         every = {job["algorithm"] for job in planned.values() if job["task"] == task} == set(names)
-        lines.append(f"{task}: seeds {missed} of {'every algorithm' if every else ', '.join(names)}")
+        noun = "seed" if len(missed) == 1 else "seeds"
+        lines.append(
+            f"{task}: {noun} {seed_ranges(list(missed))} of {'every algorithm' if every else ', '.join(names)}"
+        )
     return lines
 
 

@@ -254,12 +254,18 @@ def test_missing_jobs_read_as_one_line_per_task_and_missing_seeds() -> None:
     def job(task: str, algorithm: str, seed: int) -> dict[str, object]:
         return {"label": f"{task} {algorithm} seed {seed}", "task": task, "algorithm": algorithm, "seed": seed}
 
-    planned = {f"{t}-{a}-{s}": job(t, a, s) for t in ("k5", "k1") for a in ("cbirl", "bco") for s in range(5)}
-    missing = {job_id: entry for job_id, entry in planned.items() if entry["seed"] != 2 and job_id != "k1-cbirl-0"}
+    planned = {f"{t}-{a}-{s}": job(t, a, s) for t in ("k5", "k1", "k2") for a in ("cbirl", "bco") for s in range(5)}
+    missing = {
+        job_id: entry
+        for job_id, entry in planned.items()
+        if (entry["task"] == "k2" and entry["seed"] == 4)
+        or (entry["task"] != "k2" and entry["seed"] != 2 and job_id != "k1-cbirl-0")
+    }
     assert report.missing_jobs(missing, planned) == [
         "k5: seeds 0-1, 3-4 of every algorithm",  # in the plan's order of tasks, not sorted by name
         "k1: seeds 0-1, 3-4 of bco",
         "k1: seeds 1, 3-4 of cbirl",
+        "k2: seed 4 of every algorithm",
     ]
 
 
