@@ -447,7 +447,10 @@ def render(report: Report, out: Path) -> list[Path]:
     context = {
         "r": report,
         "paper_source": paper.results()["source"],
-        "references_unknown": paper.results()["references_unknown"],
+        # why a cell reads "?", said only where one does
+        "references_unknown": paper.results()["references_unknown"]
+        if (report.final["ours on paper scale"] == "?").any()
+        else None,
         "threshold": statistics.THRESHOLD,
         "aggregate_names": statistics.AGGREGATES,
         "number": number,

@@ -112,6 +112,16 @@ def test_with_two_seeds_no_iqm_or_interval_is_claimed(rendered: Path) -> None:
     assert "IQM [95% CI]" not in (rendered / "report.md").read_text().split("## Across tasks")[1]
 
 
+def test_why_a_cell_reads_a_question_mark_is_said_only_where_one_does(results: Path, tmp_path: Path) -> None:
+    built = report.build(results, reps=20, generated="fixed")
+    report.render(built, tmp_path / "known")  # mountain-car: the authors' references are known
+    built.final.loc[built.final.index[0], "ours on paper scale"] = "?"
+    report.render(built, tmp_path / "unknown")
+    for name in ("report.md", "report.html"):
+        assert "where those" not in (tmp_path / "known" / name).read_text()
+        assert "where those" in (tmp_path / "unknown" / name).read_text()
+
+
 def test_same_results_and_seed_give_identical_files(results: Path, rendered: Path, tmp_path: Path) -> None:
     report.render(report.build(results, reps=200, generated="fixed"), tmp_path)
     files = sorted(p.relative_to(rendered) for p in rendered.rglob("*") if p.is_file())
