@@ -77,7 +77,7 @@ def iqm(scores: np.ndarray) -> float:
 
     rliable's aggregate_iqm is scipy's `trim_mean(scores, 0.25, axis=None)`; this is that function's own computation
     (the same partition, the same slice, the same mean: the same float) without scipy's per-call argument handling,
-    which cost 0.4 ms a call: a report bootstraps every (task, algorithm) 2000 times, and that handling was half its
+    which cost 0.16 ms a call: a report bootstraps every (task, algorithm) 2000 times, and that handling was half its
     time."""
     flat = np.ravel(scores)
     if flat.size == 0:
