@@ -466,7 +466,11 @@ def render(report: Report, out: Path) -> list[Path]:
         env = jinja2.Environment(
             autoescape=autoescape, undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True
         )
-        env.filters |= {"cell": markdown_cell, "png_data": lambda stem: png_data(out, stem)}
+        env.filters |= {
+            "cell": markdown_cell,
+            "jobs": lambda count: plural(count, "job"),
+            "png_data": lambda stem: png_data(out, stem),
+        }
         text = env.from_string(templates.joinpath(f"{name}.j2").read_text()).render(context)
         (out / name).write_text(text)
         written.append(out / name)

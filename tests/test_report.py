@@ -314,3 +314,16 @@ def test_a_resumed_jobs_cost_counts_the_seconds_before_its_checkpoint() -> None:
     assert cost["jobs"] == 2
     assert cost["CPU-hours"] == pytest.approx((160 + 70) / 3600)
     assert cost["minutes per job"] == pytest.approx((160 + 70) / 2 / 60)
+
+
+def test_provenance_counts_one_job_in_the_singular(results: Path, tmp_path: Path) -> None:
+    one = tmp_path / "results"
+    shutil.copytree(results, one)
+    kept, *others = sorted(one.glob("*.parquet"))  # one finished job; the others, failed ones too, removed
+    for path in others + [p for p in (one / "_jobs").glob("*.parquet") if p.name != kept.name]:
+        path.unlink()
+    out = tmp_path / "report"
+    report.render(report.build(one, reps=50, generated="fixed"), out)
+    text = (out / "report.md").read_text()
+    assert "(1 job)" in text and ": 1 job\n" in text and "1 jobs" not in text
+    assert "(1 job)" in (out / "report.html").read_text()
