@@ -35,7 +35,7 @@ CANNOT_TELL = "cannot tell with these runs"
 STATEMENTS = {
     1: f"CB-IRL learns a near-optimal policy (final IQM ≥ {NEAR_OPTIMAL}) on the paper's four domains from one "
     "tenth of one expert trajectory",
-    2: "CB-IRL mostly performs better than GAIfO ({rival}), which saw every state",
+    2: "CB-IRL mostly performs better than GAIfO ({rival}), {seen}",
     3: "CB-IRL learns more stably than GAIfO ({rival}): a smaller spread of run scores, and fewer runs that fall "
     f"below {COLLAPSED} after first reaching {REACHED}",
     4: "The difference to GAIfO is clearest on half-cheetah-discrete",
@@ -150,7 +150,12 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
         evidence = f"IQM(cbirl) - IQM({rival}), 95% CI: " + "; ".join(
             f"{d} {point:+.2f} [{lower:+.2f}, {upper:+.2f}]" for d, (point, lower, upper) in differences.items()
         )
-        claims.append(Claim(2, STATEMENTS[2].format(rival=rival), evidence, verdict))
+        # the paper's GAIfO saw every state; ours (`gaifo`) sees CB-IRL's every 10th unless its entry says otherwise
+        kept = rows.loc[rows["algorithm"] == rival, "subsample"].unique()
+        seen = {1: "which saw every state", 10: "which saw the same states"}.get(
+            kept[0] if len(kept) == 1 else 0, "which saw other states"
+        )
+        claims.append(Claim(2, STATEMENTS[2].format(rival=rival, seen=seen), evidence, verdict))
 
         lines, steadier = [], []
         for domain in compared:

@@ -46,7 +46,7 @@ def test_cbirl_near_optimal_and_better_than_a_collapsing_gaifo_holds() -> None:
     )
     found = by_number(claims.evaluate(rows, reps=200))
     assert found[1].verdict == "holds on the 2 of 4 domains run"
-    assert found[2].verdict == "holds" and "gaifo-paper" in found[2].claim
+    assert found[2].verdict == "holds" and found[2].claim.endswith("(gaifo-paper), which saw every state")
     assert found[3].verdict == "holds"
     assert "collapsed 0 of 5 vs 3 of 3" in found[3].evidence  # seeds 0, 1 and 3 reached 0.9, then fell below 0.5
     assert found[4].verdict == claims.CANNOT_TELL  # no half-cheetah-discrete runs
@@ -57,7 +57,8 @@ def test_a_worse_cbirl_does_not_hold_and_few_seeds_cannot_tell() -> None:
     rows = pd.concat([runs_of("acrobot", "cbirl", UNSTABLE), runs_of("acrobot", "gaifo", GOOD)])
     found = by_number(claims.evaluate(rows, reps=200))
     assert found[1].verdict == "does not hold"
-    assert found[2].verdict == "does not hold" and "gaifo)" in found[2].claim  # no gaifo-paper: ours is the rival
+    # no gaifo-paper: ours is the rival, and it saw what CB-IRL saw
+    assert found[2].verdict == "does not hold" and found[2].claim.endswith("(gaifo), which saw the same states")
     assert 5 not in found  # cbirl is not near-optimal anywhere: nothing to compare action-level imitation with
 
     close = [[0.5, 0.6, 0.55 + 0.1 * (seed % 3)] for seed in range(5)]
