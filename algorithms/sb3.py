@@ -17,8 +17,10 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.logger import KVWriter
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs
 from torch import nn
 
+from algorithms.lean_policy import LeanCategoricalPolicy, run_layers
 from benchmark.protocol import Params
 
 LEARNERS = ("PPO", "A2C", "DQN", "SAC", "TD3", "DDPG")
@@ -55,13 +57,21 @@ class SharedLayers(BaseFeaturesExtractor):
         self.mlp = nn.Sequential(*modules)
 
     def forward(self, observations: torch.Tensor) -> torch.Tensor:
-        return self.mlp(observations[:, : self.inputs])
+        return run_layers(self.mlp, observations[:, : self.inputs])
+
+
+class CopyingDummyVecEnv(DummyVecEnv):
+    """DummyVecEnv that copies a Box observation buffer instead of deep-copying the dict that holds it: the same
+    array, without deepcopy's cost at every step."""
+
+    def _obs_from_buf(self) -> VecEnvObs:
+        return self.buf_obs[None].copy() if list(self.buf_obs) == [None] else super()._obs_from_buf()
 
 
 def make_vec_env(make_env: Callable[[], gym.Env], n_envs: int) -> VecEnv:
     # In-process on purpose: the harness counts steps and triggers evaluations in the env, which a subprocess
     # env would hide from it; with one thread per job there is no core to gain anyway.
-    return DummyVecEnv([make_env] * n_envs)
+    return CopyingDummyVecEnv([make_env] * n_envs)
 
 
 class Diagnostics(KVWriter):
@@ -105,7 +115,10 @@ def make_learner(
             "features_extractor_kwargs": {"layers": params.shared_layers, "inputs": inputs},
             "net_arch": [],  # the heads read the shared layers directly
         }
-    model = cls("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **hyperparameters)
+    spaces = isinstance(env.observation_space, gym.spaces.Box) and isinstance(env.action_space, gym.spaces.Discrete)
+    lean = params.learner in ("PPO", "A2C") and spaces
+    policy = LeanCategoricalPolicy if lean else "MlpPolicy"  # the same arithmetic, faster (algorithms/lean_policy.py)
+    model = cls(policy, env, seed=seed, device="cpu", verbose=0, **hyperparameters)
     if log is not None:
         model.set_logger(Logger(folder=None, output_formats=[Diagnostics(log)]))
     return model

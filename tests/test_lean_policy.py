@@ -1,0 +1,66 @@
+"""The lean Categorical policy is SB3's ActorCriticPolicy, bit for bit: the same seed gives the same weights after
+training, the same sampled and deterministic actions, values and log-probabilities."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+import torch
+from stable_baselines3 import PPO
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+from algorithms.lean_policy import LeanCategoricalPolicy
+from algorithms.sb3 import LearnerParams, make_learner
+from benchmark.domains import get_domain
+
+# lunar-lander with the paper's shared 256-256 layers, acrobot with SB3 2.x's separate 64-64 networks.
+CASES = {
+    "lunar-lander": {"shared_layers": [256, 256], "hyperparameters": {"learning_rate": 1.0e-4}},
+    "acrobot": {"hyperparameters": {"gae_lambda": 0.94, "n_epochs": 4}},
+}
+
+
+def trained(domain: str, policy: Any, steps: int = 512) -> PPO:
+    """PPO (two 256-step rollouts, minibatches of 64) built as make_learner builds it, with `policy` swapped in."""
+    torch.manual_seed(0)
+    params = LearnerParams(**CASES[domain])
+    params = params.model_copy(update={"hyperparameters": {**params.hyperparameters, "n_steps": 256}})
+    env = DummyVecEnv([get_domain(domain).make])
+    model = make_learner(params, env, seed=0)
+    if policy is not type(model.policy):  # rebuild the same learner with the other policy class
+        kwargs = {"policy_kwargs": model.policy_kwargs, **params.hyperparameters}
+        model = PPO(policy, env, seed=0, device="cpu", **kwargs)
+    model.learn(steps)
+    return model
+
+
+@pytest.mark.parametrize("domain", CASES)
+def test_training_with_the_lean_policy_gives_sb3s_weights_bit_for_bit(domain: str) -> None:
+    sb3, lean = trained(domain, "MlpPolicy"), trained(domain, LeanCategoricalPolicy)
+    assert isinstance(lean.policy, LeanCategoricalPolicy) and not isinstance(sb3.policy, LeanCategoricalPolicy)
+    for (name, a), (_, b) in zip(sb3.policy.state_dict().items(), lean.policy.state_dict().items(), strict=True):
+        assert torch.equal(a, b), name
+
+    obs = torch.as_tensor(np.stack([get_domain(domain).make().reset(seed=s)[0] for s in range(16)]))
+    with torch.no_grad():
+        torch.manual_seed(1)
+        expected = sb3.policy(obs)
+        torch.manual_seed(1)
+        got = lean.policy(obs)
+        for a, b in zip(expected, got, strict=True):
+            assert torch.equal(a, b)
+        assert torch.equal(sb3.policy._predict(obs, deterministic=True), lean.policy._predict(obs, deterministic=True))
+        actions = torch.arange(16) % lean.action_space.n
+        for a, b in zip(
+            sb3.policy.evaluate_actions(obs, actions), lean.policy.evaluate_actions(obs, actions), strict=True
+        ):
+            assert torch.equal(a, b)
+
+
+def test_make_learner_uses_the_lean_policy_only_for_discrete_actions() -> None:
+    ppo = make_learner(LearnerParams(), DummyVecEnv([get_domain("acrobot").make]), seed=0)
+    assert isinstance(ppo.policy, LeanCategoricalPolicy)
+    dqn = make_learner(LearnerParams(learner="DQN"), DummyVecEnv([get_domain("acrobot").make]), seed=0)
+    assert not isinstance(dqn.policy, LeanCategoricalPolicy)
