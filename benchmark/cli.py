@@ -153,6 +153,25 @@ def _parser() -> argparse.ArgumentParser:
     )
     status.add_argument("results", type=Path)
 
+    reproduce = sub.add_parser(
+        "reproduce",
+        help="rerun stored jobs with this checkout's code and compare their results bit for bit",
+        formatter_class=raw,
+        epilog="examples:\n  bench reproduce reports/paper/results --into results/reproduce\n"
+        "  bench reproduce reports/paper/results --into results/reproduce --job e387896863ee4256 --accept",
+    )
+    reproduce.add_argument("results", type=Path, help="the stored results")
+    reproduce.add_argument("--into", type=Path, required=True, help="results folder for the reruns (resumed there)")
+    reproduce.add_argument(
+        "--job", action="append", default=[], help="a stored job's id (repeat it; default: each algorithm's fastest)"
+    )
+    reproduce.add_argument(
+        "--accept",
+        action="store_true",
+        help="record each algorithm whose reruns all matched: its stored code counts as this checkout's "
+        "(benchmark/equivalent_code.json)",
+    )
+
     data = sub.add_parser(
         "datasets",
         help="build, list and verify expert datasets",
@@ -494,6 +513,36 @@ def cmd_status(args: argparse.Namespace) -> int:
     return 1 if len(failed) or missing or stale else 0
 
 
+def cmd_reproduce(args: argparse.Namespace) -> int:
+    from benchmark import equivalence, reproduce
+    from benchmark.store import Store
+
+    if not (args.results / "_jobs").is_dir():
+        raise FileNotFoundError(f"{args.results}: no stored jobs (no _jobs folder)")
+    reference, scratch = Store(args.results), Store(args.into)
+    job_ids = args.job or reproduce.cheapest_per_algorithm(reference)
+    try:
+        with scratch.lock():
+            results = reproduce.reproduce(reference, scratch, job_ids)
+    except reproduce.ReproduceError as error:
+        Console(stderr=True, soft_wrap=True).print("[red]error:[/]", Text(str(error)))
+        return 2
+    columns = ("job", "stored code", "this code", "rows", "diagnostics", "minutes")
+    caption = "minutes: the stored job's and the rerun's (training and evaluation)"
+    table = compact_table(f"{args.results}: reruns in {args.into}", columns, columns[1:3] + columns[-1:], caption)
+    for r in results:
+        same = ["[green]identical[/]" if ok else "[red]differ[/]" for ok in (r.rows, r.diagnostics)]
+        table.add_row(Text(r.label), r.stored or "unknown", r.current, *same, f"{r.minutes[0]}, {r.minutes[1]}")
+    console.print(table)
+    if args.accept:
+        records = reproduce.equivalences(reference, results)
+        equivalence.add(records)
+        for record in records:
+            console.print(f"accepted: {record['algorithm']} {record['stored']} = {record['current']}")
+        console.print(f"{len(records)} equivalences recorded in {equivalence.RECORD}")
+    return 0 if all(r.identical for r in results) else 1
+
+
 def cmd_datasets(args: argparse.Namespace) -> int:
     if args.action == "build":
         from benchmark.experts import build_dataset
@@ -559,6 +608,7 @@ COMMANDS = {
     "report": cmd_report,
     "compare": cmd_compare,
     "datasets": cmd_datasets,
+    "reproduce": cmd_reproduce,
 }
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from benchmark import registry
+from benchmark import equivalence, registry
 from benchmark.harness import JobOutcome
 from benchmark.provenance import code_fingerprint, git_state, package_versions
 from benchmark.spec import Job
@@ -260,20 +260,20 @@ class Store:
         return json.loads(path.read_text()) if path.is_file() else {}
 
     def stale_ids(self) -> set[str]:
-        """Done jobs of the plan whose result was made by other code than this checkout's (or by unknown code): a
-        rerun repeats them unless told to reuse them, and reports list them."""
+        """Done jobs of the plan whose result was made by other code than this checkout's (or by unknown code), code
+        recorded as equivalent to it excepted (benchmark.equivalence): a rerun repeats them unless told to reuse
+        them, and reports list them."""
         stored, done = self.codes(), self.done_ids()
-        current: dict[str, str | None] = {}
+        current: dict[str, set[str]] = {}  # the fingerprints that count as this checkout's (benchmark.equivalence)
         for name in {job.get("registered", job["algorithm"]) for job in self.planned().values()}:
             try:
-                current[name] = code_fingerprint(registry.get(name))["code"]
+                current[name] = equivalence.accepted(code_fingerprint(registry.get(name))["code"])
             except registry.RegistryError:  # a plugin no longer installed: its results cannot be current
-                current[name] = None
+                current[name] = set()
         return {
             job_id
             for job_id, job in self.planned().items()
-            if job_id in done
-            and (stored.get(job_id) is None or stored[job_id] != current[job.get("registered", job["algorithm"])])
+            if job_id in done and stored.get(job_id) not in current[job.get("registered", job["algorithm"])]
         }
 
     def set_aside_superseded(self, current_ids: set[str]) -> list[str]:

@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from benchmark import provenance, registry, report
+from benchmark import equivalence, provenance, registry, report
 from benchmark.cli import main
 from benchmark.scheduler import run_suite
 from benchmark.spec import load_suite
@@ -88,6 +88,7 @@ def test_builtin_fingerprints_cover_the_algorithm_and_its_helpers_only() -> None
         "algorithms.cbirl.algorithm",
         "algorithms.cbirl.equality_net",
         "algorithms.cbirl.reward",
+        "algorithms.lean_policy",
         "algorithms.sb3",
     ]
     assert provenance.code_fingerprint(registry.get("cbirl"))["plugin"] is None  # cbirl-bench's own
@@ -118,3 +119,47 @@ def test_stale_results_rerun_by_default_and_are_reported_when_reused(
     assert Store(results).stale_ids() == set()
     rows = Store(results).rows()
     assert rows.loc[rows["algorithm"] == "test-stale", "return"].max() > -200  # the new code's result
+
+
+def test_a_change_that_reproduces_every_row_can_be_accepted_and_one_that_does_not_cannot(
+    plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(equivalence, "RECORD", tmp_path / "equivalent_code.json")
+    (tmp_path / "suite.yaml").write_text(SUITE)
+    results, scratch = tmp_path / "out", tmp_path / "reruns"
+    fingerprint()
+    run_suite(load_suite(tmp_path / "suite.yaml"), results, executor="serial", console=quiet())
+    original = fingerprint()["code"]
+
+    same = "np.zeros(len(observations), dtype=int) + ACTION"  # other code, the same actions
+    edit_plugin(plugin, PLUGIN.replace("np.full(len(observations), ACTION)", same))
+    faster = fingerprint()["code"]
+    assert faster != original and len(Store(results).stale_ids()) == 1
+    assert main(["reproduce", str(results), "--into", str(scratch / "a"), "--accept"]) == 0
+    assert "identical" in capsys.readouterr().out
+    [record] = equivalence.records()
+    assert (record["algorithm"], record["stored"], record["current"]) == ("test-stale", original, faster)
+    assert Store(results).stale_ids() == set() and main(["status", str(results)]) == 0
+
+    smart = "np.where(observations[:, 1] >= 0, 2, ACTION)"  # other actions: rows that differ
+    edit_plugin(plugin, PLUGIN.replace("np.full(len(observations), ACTION)", smart))
+    fingerprint()
+    assert main(["reproduce", str(results), "--into", str(scratch / "b"), "--accept"]) == 1
+    assert "differ" in capsys.readouterr().out
+    assert len(equivalence.records()) == 1 and len(Store(results).stale_ids()) == 1
+
+
+def test_equivalence_chains_and_unknown_code_is_never_current(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(equivalence, "RECORD", tmp_path / "equivalent_code.json")
+    link = {"algorithm": "x", "reproduced": ["results/job"], "commit": None, "date": "2026-12-18"}
+    equivalence.add([{**link, "stored": "a", "current": "b"}, {**link, "stored": "b", "current": "c"}])
+    assert equivalence.accepted("c") == {"a", "b", "c"}
+    assert equivalence.accepted("b") == {"a", "b"}  # not the newer code
+    assert equivalence.accepted(None) == set()
+
+
+def test_reproduce_refuses_a_job_it_cannot_repeat(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    (tmp_path / "suite.yaml").write_text(SUITE.replace("  test-stale: {}\n", ""))
+    run_suite(load_suite(tmp_path / "suite.yaml"), tmp_path / "out", executor="serial", console=quiet())
+    assert main(["reproduce", str(tmp_path / "out"), "--into", str(tmp_path / "re"), "--job", "0123456789abcdef"]) == 2
+    assert f"{tmp_path / 'out'}: no stored job 0123456789abcdef" in capsys.readouterr().err

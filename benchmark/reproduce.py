@@ -1,0 +1,131 @@
+"""Rerunning stored jobs with this checkout's code and comparing their results bit for bit (`bench reproduce`).
+
+The reruns go to a scratch results folder (a rerun that is interrupted resumes there, one job at a time, in this
+process); each is compared with the stored job on every row (step, env steps, episode, return, scaled return: all
+but the wall time) and every training diagnostic. `accept` turns the matches into benchmark.equivalence records.
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+from dataclasses import dataclass
+
+import numpy as np
+import pandas as pd
+
+from benchmark import registry
+from benchmark.harness import run_job
+from benchmark.provenance import code_fingerprint, git_state
+from benchmark.spec import Job
+from benchmark.store import Store
+
+ROW_COLUMNS = ("step", "env_steps", "episode", "return", "scaled_return")  # all but the wall time
+DIAGNOSTIC_COLUMNS = ("step", "name", "value")
+
+
+class ReproduceError(ValueError):
+    """A job that cannot be reproduced (unknown, not done, resumed from a checkpoint): printed without a traceback."""
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    job_id: str
+    label: str
+    algorithm: str  # the registered algorithm (the plugin) whose code made it
+    stored: str | None  # the code fingerprint that made the stored job
+    current: str  # this checkout's
+    rows: bool  # every compared row bit-identical
+    diagnostics: bool  # every diagnostic bit-identical
+    minutes: tuple[float, float]  # training and evaluation time, stored and rerun (other machines, other loads)
+
+    @property
+    def identical(self) -> bool:
+        return self.rows and self.diagnostics
+
+
+def identical(a: pd.DataFrame, b: pd.DataFrame, columns: tuple[str, ...]) -> bool:
+    """The same rows in the same order in `columns`: numbers bit for bit (NaN equal to NaN), text equal."""
+    return len(a) == len(b) and all(_same(a[c].to_numpy(), b[c].to_numpy()) for c in columns)
+
+
+def _same(x: np.ndarray, y: np.ndarray) -> bool:
+    if x.dtype.kind in "biuf" or y.dtype.kind in "biuf":
+        return x.dtype == y.dtype and x.tobytes() == y.tobytes()
+    return x.tolist() == y.tolist()
+
+
+def _minutes(record: pd.Series) -> float:
+    return round((record["train_seconds"] + record["eval_seconds"]) / 60, 1)
+
+
+def cheapest_per_algorithm(store: Store) -> list[str]:
+    """One job of each algorithm: its fastest done job that was not resumed from a checkpoint."""
+    records = store.records()
+    fresh = records[(records["status"] == "done") & (records["resumed_from"] == 0)]
+    fastest = fresh.assign(seconds=fresh["train_seconds"] + fresh["eval_seconds"]).sort_values(["seconds", "job_id"])
+    return sorted(fastest.drop_duplicates("algorithm")["job_id"])
+
+
+def reproduce(reference: Store, scratch: Store, job_ids: list[str]) -> list[Reproduction]:
+    """Rerun `job_ids` of `reference` into `scratch` (those not rerun there yet) and compare them.
+
+    Raises:
+        ReproduceError: a job is unknown to `reference`, not done, or was resumed from a checkpoint (a fresh run
+            cannot repeat the interrupted one's rows)."""
+    records = reference.records()
+    records = records.set_index("job_id") if not records.empty else records
+    for job_id in job_ids:
+        if job_id not in records.index:
+            raise ReproduceError(f"{reference.root}: no stored job {job_id}")
+        if records.at[job_id, "status"] != "done" or job_id not in reference.done_ids():
+            raise ReproduceError(f"{reference.root}: job {job_id} is not done")
+        if Job(records.at[job_id, "suite"], json.loads(records.at[job_id, "spec"])).id != job_id:
+            raise ReproduceError(f"{reference.root}: job {job_id}'s stored spec no longer gives its id")
+        if records.at[job_id, "resumed_from"]:
+            raise ReproduceError(
+                f"{reference.root}: job {job_id} was resumed from a checkpoint at step "
+                f"{records.at[job_id, 'resumed_from']}: a fresh run cannot repeat its rows"
+            )
+    results = []
+    for job_id in job_ids:
+        record = records.loc[job_id]
+        job = Job(record["suite"], json.loads(record["spec"]))
+        cls = registry.get(job.spec.get("plugin", job.spec["algorithm"]))
+        if job_id not in scratch.done_ids():
+            scratch.write(run_job(job), cls.privileged())
+        done = job_id in scratch.done_ids()  # a rerun that failed matches nothing
+        both = (reference, scratch)
+        rows = done and identical(*(pd.read_parquet(s.rows_path(job_id)) for s in both), ROW_COLUMNS)
+        diagnostics = done and identical(
+            *(pd.read_parquet(s.diagnostics_path(job_id)) for s in both), DIAGNOSTIC_COLUMNS
+        )
+        rerun = scratch.records().set_index("job_id").loc[job_id]
+        algorithm, current = job.spec.get("plugin", job.spec["algorithm"]), code_fingerprint(cls)["code"]
+        minutes = (_minutes(record), _minutes(rerun))
+        results.append(
+            Reproduction(job_id, record["label"], algorithm, record["code"], current, rows, diagnostics, minutes)
+        )
+    return results
+
+
+def equivalences(reference: Store, results: list[Reproduction]) -> list[dict[str, object]]:
+    """benchmark.equivalence records for each (algorithm, stored code) whose reruns all matched, where the stored
+    code is not this checkout's; none for an algorithm with any mismatch."""
+    failed = {r.algorithm for r in results if not r.identical}
+    commit = git_state()
+    groups: dict[tuple[str, str, str], list[str]] = {}
+    for r in results:
+        if r.algorithm not in failed and r.stored is not None and r.stored != r.current:
+            groups.setdefault((r.algorithm, r.stored, r.current), []).append(f"{reference.root}/{r.job_id}")
+    return [
+        {
+            "algorithm": algorithm,
+            "stored": stored,
+            "current": current,
+            "reproduced": jobs,
+            "commit": commit["commit"] + (" (dirty)" if commit["dirty"] else "") if commit["commit"] else None,
+            "date": datetime.date.today().isoformat(),
+        }
+        for (algorithm, stored, current), jobs in sorted(groups.items())
+    ]
