@@ -13,6 +13,7 @@ import base64
 import html
 import json
 import re
+from collections import Counter
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from importlib import resources
@@ -156,7 +157,9 @@ def build(
     few_seeds = fewer_seeds(final)
     sweeps = statistics.sweeps(task_settings(rows, records, planned))
     areas = sweep_areas(final, sweeps)
-    done, stale = store.done_ids(), store.stale_ids()
+    done, code = store.done_ids(), store.code_status()
+    stale = {job_id for job_id, status in code.items() if status == "stale"}
+    equivalent = {job_id for job_id, status in code.items() if status == "equivalent"}
     failed = [] if records.empty else records[(records["status"] == "failed") & ~records["job_id"].isin(done)]
     settled = done | (set() if len(failed) == 0 else set(failed["job_id"]))
     return Report(
@@ -191,7 +194,7 @@ def build(
         references_refused=joined.refused,
         claims=claims.evaluate(rows, reps, seed),
         cost=job_cost(rows, records),
-        provenance=provenance(records),
+        provenance=provenance(records, sorted(Counter(planned[j]["algorithm"] for j in equivalent).items())),
         reps=reps,
         seed=seed,
     )
@@ -372,11 +375,12 @@ def job_cost(rows: pd.DataFrame, records: pd.DataFrame) -> pd.DataFrame:
     return table.iloc[in_order].reset_index(drop=True)
 
 
-def provenance(records: pd.DataFrame) -> dict[str, Any]:
-    """What produced the results: commits, package versions and dataset digests (each with its job count), and the
-    spec hash (the job id) of every job."""
+def provenance(records: pd.DataFrame, equivalent: list[tuple[str, int]] | None = None) -> dict[str, Any]:
+    """What produced the results: commits, package versions and dataset digests (each with its job count), the
+    spec hash (the job id) of every job, and `equivalent` (algorithms whose jobs were made by code recorded as
+    equivalent to this checkout's, with their job counts)."""
     if records.empty:
-        return {"commits": [], "versions": [], "datasets": [], "jobs": [], "code_differs": []}
+        return {"commits": [], "versions": [], "datasets": [], "jobs": [], "code_differs": [], "equivalent": []}
     specs = records["spec"].map(json.loads)
     commits = (records["commit"].fillna("unknown") + records["dirty"].map({True: " (dirty)", False: ""})).value_counts()
     datasets = pd.Series([f"{s['domain']}: {s['dataset_sha256']}" for s in specs]).value_counts()
@@ -387,6 +391,7 @@ def provenance(records: pd.DataFrame) -> dict[str, Any]:
         "jobs": sorted(zip(records["label"], records["job_id"], records["status"], strict=True)),
         # rows of several commits stand together only where each algorithm's code fingerprint is the same
         "code_differs": sorted(a for a, n in records.groupby("algorithm")["code"].nunique().items() if n > 1),
+        "equivalent": sorted(equivalent or []),
     }
 
 

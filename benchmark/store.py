@@ -259,22 +259,29 @@ class Store:
         path = self.root / "_plan.json"
         return json.loads(path.read_text()) if path.is_file() else {}
 
-    def stale_ids(self) -> set[str]:
-        """Done jobs of the plan whose result was made by other code than this checkout's (or by unknown code), code
-        recorded as equivalent to it excepted (benchmark.equivalence): a rerun repeats them unless told to reuse
-        them, and reports list them."""
+    def code_status(self) -> dict[str, str]:
+        """Each done job of the plan: "current" (made by this checkout's code), "equivalent" (by code recorded as
+        equivalent to it, benchmark.equivalence) or "stale" (by other code, or unknown code)."""
         stored, done = self.codes(), self.done_ids()
-        current: dict[str, set[str]] = {}  # the fingerprints that count as this checkout's (benchmark.equivalence)
+        current: dict[str, tuple[str | None, set[str]]] = {}  # algorithm: its code, and all that counts as it
         for name in {job.get("registered", job["algorithm"]) for job in self.planned().values()}:
             try:
-                current[name] = equivalence.accepted(code_fingerprint(registry.get(name))["code"])
+                code = code_fingerprint(registry.get(name))["code"]
             except registry.RegistryError:  # a plugin no longer installed: its results cannot be current
-                current[name] = set()
-        return {
-            job_id
-            for job_id, job in self.planned().items()
-            if job_id in done and stored.get(job_id) not in current[job.get("registered", job["algorithm"])]
-        }
+                code = None
+            current[name] = (code, equivalence.accepted(code))
+        status = {}
+        for job_id, job in self.planned().items():
+            if job_id in done:
+                code, accepted = current[job.get("registered", job["algorithm"])]
+                made_by = stored.get(job_id)
+                status[job_id] = "stale" if made_by not in accepted else "current" if made_by == code else "equivalent"
+        return status
+
+    def stale_ids(self) -> set[str]:
+        """Done jobs of the plan made by other code than this checkout's (or by unknown code), code recorded as
+        equivalent to it excepted: a rerun repeats them unless told to reuse them, and reports list them."""
+        return {job_id for job_id, status in self.code_status().items() if status == "stale"}
 
     def set_aside_superseded(self, current_ids: set[str]) -> list[str]:
         """Move rows of jobs that the suite no longer has out of the read path; returns their ids."""

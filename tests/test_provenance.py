@@ -140,6 +140,7 @@ def test_a_change_that_reproduces_every_row_can_be_accepted_and_one_that_does_no
     [record] = equivalence.records()
     assert (record["algorithm"], record["stored"], record["current"]) == ("test-stale", original, faster)
     assert Store(results).stale_ids() == set() and main(["status", str(results)]) == 0
+    assert report.build(results, reps=50).provenance["equivalent"] == [("test-stale", 1)]  # the report says so
 
     smart = "np.where(observations[:, 1] >= 0, 2, ACTION)"  # other actions: rows that differ
     edit_plugin(plugin, PLUGIN.replace("np.full(len(observations), ACTION)", smart))
