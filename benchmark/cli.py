@@ -158,12 +158,19 @@ def _parser() -> argparse.ArgumentParser:
         help="rerun stored jobs with this checkout's code and compare their results bit for bit",
         formatter_class=raw,
         epilog="examples:\n  bench reproduce reports/paper/results --into results/reproduce\n"
-        "  bench reproduce reports/paper/results --into results/reproduce --job e387896863ee4256 --accept",
+        "  bench reproduce reports/paper/results --into results/reproduce --job e387896863ee4256 --accept\n"
+        "  bench reproduce reports/paper/results --into results/reproduce --baseline ../old/results/reproduce --accept",
     )
     reproduce.add_argument("results", type=Path, help="the stored results")
     reproduce.add_argument("--into", type=Path, required=True, help="results folder for the reruns (resumed there)")
     reproduce.add_argument(
         "--job", action="append", default=[], help="a stored job's id (repeat it; default: each algorithm's fastest)"
+    )
+    reproduce.add_argument(
+        "--baseline",
+        type=Path,
+        help="reruns of the same jobs by the stored code on this machine (`bench reproduce --into` in a checkout of "
+        "its commit): compare with those, not with the stored rows, which another CPU model rounds differently",
     )
     reproduce.add_argument(
         "--accept",
@@ -523,12 +530,14 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     job_ids = args.job or reproduce.cheapest_per_algorithm(reference)
     try:
         with scratch.lock():
-            results = reproduce.reproduce(reference, scratch, job_ids)
+            baseline = Store(args.baseline) if args.baseline else None
+            results = reproduce.reproduce(reference, scratch, job_ids, baseline)
     except reproduce.ReproduceError as error:
         Console(stderr=True, soft_wrap=True).print("[red]error:[/]", Text(str(error)))
         return 2
     columns = ("job", "stored code", "this code", "rows", "diagnostics", "minutes")
-    caption = "minutes: the stored job's and the rerun's (training and evaluation)"
+    compared = f"the baseline's ({args.baseline})" if args.baseline else "the stored job's"
+    caption = f"rows, diagnostics: the rerun's against {compared}; minutes: that job's and the rerun's"
     table = compact_table(f"{args.results}: reruns in {args.into}", columns, columns[1:3] + columns[-1:], caption)
     for r in results:
         same = ["[green]identical[/]" if ok else "[red]differ[/]" for ok in (r.rows, r.diagnostics)]

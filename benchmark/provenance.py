@@ -6,6 +6,7 @@ import ast
 import hashlib
 import importlib.util
 import json
+import platform
 import subprocess
 from functools import cache
 from importlib import metadata
@@ -54,6 +55,19 @@ def git_state() -> dict[str, str | bool | None]:
     commit = git("rev-parse", "HEAD")
     dirty = git("status", "--porcelain", "--untracked-files=no")
     return {"commit": commit, "dirty": bool(dirty) if commit else None}
+
+
+@cache
+def machine() -> str:
+    """The CPU model and architecture. A seed gives the same floats only on one CPU model: torch and numpy pick
+    their kernels by the CPU's instruction set, and other kernels round differently."""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                return f"{line.split(':', 1)[1].strip()} ({platform.machine()})"
+    except OSError:
+        pass
+    return f"{platform.processor() or 'unknown CPU'} ({platform.machine()})"
 
 
 # ------------------------------------------------------------------------------------------------ code fingerprint

@@ -376,17 +376,21 @@ def job_cost(rows: pd.DataFrame, records: pd.DataFrame) -> pd.DataFrame:
 
 
 def provenance(records: pd.DataFrame, equivalent: list[tuple[str, int]] | None = None) -> dict[str, Any]:
-    """What produced the results: commits, package versions and dataset digests (each with its job count), the
-    spec hash (the job id) of every job, and `equivalent` (algorithms whose jobs were made by code recorded as
-    equivalent to this checkout's, with their job counts)."""
+    """What produced the results: commits, package versions, machines (CPU models) and dataset digests (each with
+    its job count), the spec hash (the job id) of every job, and `equivalent` (algorithms whose jobs were made by
+    code recorded as equivalent to this checkout's, with their job counts)."""
     if records.empty:
-        return {"commits": [], "versions": [], "datasets": [], "jobs": [], "code_differs": [], "equivalent": []}
+        empty = ("commits", "versions", "machines", "datasets", "jobs", "code_differs", "equivalent")
+        return {key: [] for key in empty}
     specs = records["spec"].map(json.loads)
     commits = (records["commit"].fillna("unknown") + records["dirty"].map({True: " (dirty)", False: ""})).value_counts()
     datasets = pd.Series([f"{s['domain']}: {s['dataset_sha256']}" for s in specs]).value_counts()
     return {
         "commits": sorted(commits.items()),
         "versions": sorted(records["versions"].map(readable_versions).value_counts().items()),
+        "machines": sorted(
+            records.get("machine", pd.Series(index=records.index)).fillna("not recorded").value_counts().items()
+        ),
         "datasets": sorted(datasets.items()),
         "jobs": sorted(zip(records["label"], records["job_id"], records["status"], strict=True)),
         # rows of several commits stand together only where each algorithm's code fingerprint is the same

@@ -3,6 +3,10 @@
 The reruns go to a scratch results folder (a rerun that is interrupted resumes there, one job at a time, in this
 process); each is compared with the stored job on every row (step, env steps, episode, return, scaled return: all
 but the wall time) and every training diagnostic. `accept` turns the matches into benchmark.equivalence records.
+
+A seed gives the same floats only on one CPU model (torch picks its kernels by the instruction set), so a job stored
+on another machine cannot be repeated bit for bit here, by any code. Then the comparison is with a `baseline`:
+reruns of the same jobs by the stored code on this machine (`bench reproduce --into` in a checkout of its commit).
 """
 
 from __future__ import annotations
@@ -16,7 +20,7 @@ import pandas as pd
 
 from benchmark import registry
 from benchmark.harness import run_job
-from benchmark.provenance import code_fingerprint, git_state
+from benchmark.provenance import code_fingerprint, git_state, machine
 from benchmark.spec import Job
 from benchmark.store import Store
 
@@ -37,7 +41,8 @@ class Reproduction:
     current: str  # this checkout's
     rows: bool  # every compared row bit-identical
     diagnostics: bool  # every diagnostic bit-identical
-    minutes: tuple[float, float]  # training and evaluation time, stored and rerun (other machines, other loads)
+    against: str  # what it was compared with: the stored rows, or reruns of the stored code here
+    minutes: tuple[float, float]  # training and evaluation time there and of the rerun (machines, loads may differ)
 
     @property
     def identical(self) -> bool:
@@ -67,14 +72,16 @@ def cheapest_per_algorithm(store: Store) -> list[str]:
     return sorted(fastest.drop_duplicates("algorithm")["job_id"])
 
 
-def reproduce(reference: Store, scratch: Store, job_ids: list[str]) -> list[Reproduction]:
-    """Rerun `job_ids` of `reference` into `scratch` (those not rerun there yet) and compare them.
+def reproduce(
+    reference: Store, scratch: Store, job_ids: list[str], baseline: Store | None = None
+) -> list[Reproduction]:
+    """Rerun `job_ids` of `reference` into `scratch` (those not rerun there yet) and compare them with the stored
+    jobs, or with `baseline`'s reruns of them by the stored code.
 
     Raises:
         ReproduceError: a job is unknown to `reference`, not done, or was resumed from a checkpoint (a fresh run
-            cannot repeat the interrupted one's rows)."""
-    records = reference.records()
-    records = records.set_index("job_id") if not records.empty else records
+            cannot repeat the interrupted one's rows); or `baseline` has not rerun it, or did with other code."""
+    records, base = _indexed(reference), _indexed(baseline or reference)
     for job_id in job_ids:
         if job_id not in records.index:
             raise ReproduceError(f"{reference.root}: no stored job {job_id}")
@@ -87,6 +94,14 @@ def reproduce(reference: Store, scratch: Store, job_ids: list[str]) -> list[Repr
                 f"{reference.root}: job {job_id} was resumed from a checkpoint at step "
                 f"{records.at[job_id, 'resumed_from']}: a fresh run cannot repeat its rows"
             )
+        if baseline is not None and job_id not in baseline.done_ids():
+            raise ReproduceError(f"{baseline.root}: no finished rerun of job {job_id}")
+        if base.at[job_id, "code"] != records.at[job_id, "code"]:
+            raise ReproduceError(
+                f"{baseline.root if baseline else reference.root}: job {job_id} was rerun by code "
+                f"{base.at[job_id, 'code']}, not by the stored job's {records.at[job_id, 'code']}"
+            )
+    expected = baseline or reference
     results = []
     for job_id in job_ids:
         record = records.loc[job_id]
@@ -95,37 +110,56 @@ def reproduce(reference: Store, scratch: Store, job_ids: list[str]) -> list[Repr
         if job_id not in scratch.done_ids():
             scratch.write(run_job(job), cls.privileged())
         done = job_id in scratch.done_ids()  # a rerun that failed matches nothing
-        both = (reference, scratch)
+        both = (expected, scratch)
         rows = done and identical(*(pd.read_parquet(s.rows_path(job_id)) for s in both), ROW_COLUMNS)
         diagnostics = done and identical(
             *(pd.read_parquet(s.diagnostics_path(job_id)) for s in both), DIAGNOSTIC_COLUMNS
         )
-        rerun = scratch.records().set_index("job_id").loc[job_id]
+        rerun = _indexed(scratch).loc[job_id]
         algorithm, current = job.spec.get("plugin", job.spec["algorithm"]), code_fingerprint(cls)["code"]
-        minutes = (_minutes(record), _minutes(rerun))
+        minutes = (_minutes(base.loc[job_id]), _minutes(rerun))
+        against = "the stored rows" if baseline is None else _made_here_by(base.loc[job_id])
         results.append(
-            Reproduction(job_id, record["label"], algorithm, record["code"], current, rows, diagnostics, minutes)
+            Reproduction(
+                job_id, record["label"], algorithm, record["code"], current, rows, diagnostics, against, minutes
+            )
         )
     return results
 
 
+def _made_here_by(rerun: pd.Series) -> str:
+    commit = f"commit {rerun['commit'][:12]}{' (dirty)' if rerun['dirty'] else ''}" if rerun["commit"] else "no commit"
+    cpu = rerun.get("machine")
+    return (
+        f"reruns of the stored code on this machine ({cpu if isinstance(cpu, str) else 'CPU not recorded'}, {commit})"
+    )
+
+
+def _indexed(store: Store) -> pd.DataFrame:
+    records = store.records()
+    return records.set_index("job_id") if not records.empty else records
+
+
 def equivalences(reference: Store, results: list[Reproduction]) -> list[dict[str, object]]:
     """benchmark.equivalence records for each (algorithm, stored code) whose reruns all matched, where the stored
-    code is not this checkout's; none for an algorithm with any mismatch."""
+    code is not this checkout's; none for an algorithm with any mismatch. Each says what the reruns were compared
+    with and on which machine they ran."""
     failed = {r.algorithm for r in results if not r.identical}
     commit = git_state()
-    groups: dict[tuple[str, str, str], list[str]] = {}
+    groups: dict[tuple[str, str, str, str], list[str]] = {}
     for r in results:
         if r.algorithm not in failed and r.stored is not None and r.stored != r.current:
-            groups.setdefault((r.algorithm, r.stored, r.current), []).append(f"{reference.root}/{r.job_id}")
+            groups.setdefault((r.algorithm, r.stored, r.current, r.against), []).append(f"{reference.root}/{r.job_id}")
     return [
         {
             "algorithm": algorithm,
             "stored": stored,
             "current": current,
             "reproduced": jobs,
+            "against": against,
+            "machine": machine(),
             "commit": commit["commit"] + (" (dirty)" if commit["dirty"] else "") if commit["commit"] else None,
             "date": datetime.date.today().isoformat(),
         }
-        for (algorithm, stored, current), jobs in sorted(groups.items())
+        for (algorithm, stored, current, against), jobs in sorted(groups.items())
     ]

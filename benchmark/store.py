@@ -2,7 +2,7 @@
 
     results/<suite>/<job id>.parquet                rows of one finished job, one per evaluation episode
     results/<suite>/_jobs/<job id>.parquet          the job's record: status, error, timings, spec, versions,
-                                                    commit, code fingerprint
+                                                    commit, machine (CPU), code fingerprint
     results/<suite>/_diagnostics/<job id>.parquet   what the algorithm logged while training (step, name, value)
     results/<suite>/_superseded/                    rows of jobs no longer in the suite (a changed spec), kept, not read
 
@@ -31,7 +31,7 @@ import pyarrow.parquet as pq
 
 from benchmark import equivalence, registry
 from benchmark.harness import JobOutcome
-from benchmark.provenance import code_fingerprint, git_state, package_versions
+from benchmark.provenance import code_fingerprint, git_state, machine, package_versions
 from benchmark.spec import Job
 
 ROW_COLUMNS = {
@@ -131,6 +131,7 @@ class Store:
             "spec": json.dumps(spec, sort_keys=True),
             "versions": json.dumps(package_versions()),
             **git_state(),
+            "machine": machine(),
             "code": outcome.code.get("code"),
             "code_parts": json.dumps(outcome.code, sort_keys=True),
             "plugin": outcome.code.get("plugin"),

@@ -7,6 +7,8 @@ import importlib
 import sys
 from pathlib import Path
 
+import pyarrow.compute as pc
+import pyarrow.parquet as pq
 import pytest
 
 from benchmark import equivalence, provenance, registry, report
@@ -164,3 +166,34 @@ def test_reproduce_refuses_a_job_it_cannot_repeat(tmp_path: Path, capsys: pytest
     run_suite(load_suite(tmp_path / "suite.yaml"), tmp_path / "out", executor="serial", console=quiet())
     assert main(["reproduce", str(tmp_path / "out"), "--into", str(tmp_path / "re"), "--job", "0123456789abcdef"]) == 2
     assert f"{tmp_path / 'out'}: no stored job 0123456789abcdef" in capsys.readouterr().err
+
+
+def test_a_job_stored_on_another_machine_is_compared_with_the_stored_codes_rerun_here(
+    plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(equivalence, "RECORD", tmp_path / "equivalent_code.json")
+    (tmp_path / "suite.yaml").write_text(SUITE.replace("  random: {}\n", ""))
+    results, baseline, reruns = tmp_path / "out", tmp_path / "baseline", tmp_path / "reruns"
+    fingerprint()
+    run_suite(load_suite(tmp_path / "suite.yaml"), results, executor="serial", console=quiet())
+    assert Store(results).records()["machine"].tolist() == [provenance.machine()]
+    assert report.build(results, reps=50).provenance["machines"] == [(provenance.machine(), 1)]
+    [job_id] = Store(results).done_ids()
+    stored = pq.read_table(Store(results).rows_path(job_id))  # as another CPU's kernels would round them
+    column = stored.schema.get_field_index("return")
+    pq.write_table(
+        stored.set_column(column, "return", pc.add(stored["return"], 1e-9)), Store(results).rows_path(job_id)
+    )
+    assert main(["reproduce", str(results), "--into", str(baseline)]) == 1  # the stored code itself differs here
+
+    same = "np.zeros(len(observations), dtype=int) + ACTION"
+    edit_plugin(plugin, PLUGIN.replace("np.full(len(observations), ACTION)", same))
+    fingerprint()
+    assert main(["reproduce", str(results), "--into", str(reruns), "--accept"]) == 1 and equivalence.records() == []
+    assert main(["reproduce", str(results), "--into", str(reruns), "--baseline", str(baseline), "--accept"]) == 0
+    [record] = equivalence.records()
+    assert record["against"].startswith(f"reruns of the stored code on this machine ({provenance.machine()}, commit")
+    assert record["machine"] == provenance.machine() and Store(results).stale_ids() == set()
+    capsys.readouterr()
+    assert main(["reproduce", str(results), "--into", str(tmp_path / "c"), "--baseline", str(reruns)]) == 2
+    assert f"{reruns}: job {job_id} was rerun by code" in capsys.readouterr().err  # not by the stored code
