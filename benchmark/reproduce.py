@@ -80,7 +80,8 @@ def reproduce(
 
     Raises:
         ReproduceError: a job is unknown to `reference`, not done, or was resumed from a checkpoint (a fresh run
-            cannot repeat the interrupted one's rows); or `baseline` has not rerun it, or did with other code."""
+            cannot repeat the interrupted one's rows); `baseline` has not rerun it, or did with other code; or
+            `scratch` holds a rerun of it by other code than this checkout's."""
     records, base = _indexed(reference), _indexed(baseline or reference)
     for job_id in job_ids:
         if job_id not in records.index:
@@ -100,6 +101,12 @@ def reproduce(
             raise ReproduceError(
                 f"{baseline.root if baseline else reference.root}: job {job_id} was rerun by code "
                 f"{base.at[job_id, 'code']}, not by the stored job's {records.at[job_id, 'code']}"
+            )
+        reruns = _indexed(scratch)
+        if job_id in scratch.done_ids() and reruns.at[job_id, "code"] != _current_code(records.loc[job_id]):
+            raise ReproduceError(
+                f"{scratch.root}: job {job_id} was rerun there by code {reruns.at[job_id, 'code']}, not by this "
+                "checkout's: rerun into another folder"
             )
     expected = baseline or reference
     results = []
@@ -125,6 +132,11 @@ def reproduce(
             )
         )
     return results
+
+
+def _current_code(record: pd.Series) -> str | None:
+    spec = json.loads(record["spec"])
+    return code_fingerprint(registry.get(spec.get("plugin", spec["algorithm"])))["code"]
 
 
 def _made_here_by(rerun: pd.Series) -> str:

@@ -189,6 +189,7 @@ def test_a_job_stored_on_another_machine_is_compared_with_the_stored_codes_rerun
     same = "np.zeros(len(observations), dtype=int) + ACTION"
     edit_plugin(plugin, PLUGIN.replace("np.full(len(observations), ACTION)", same))
     fingerprint()
+    assert main(["reproduce", str(results), "--into", str(baseline)]) == 2  # its rerun there is by other code
     assert main(["reproduce", str(results), "--into", str(reruns), "--accept"]) == 1 and equivalence.records() == []
     assert main(["reproduce", str(results), "--into", str(reruns), "--baseline", str(baseline), "--accept"]) == 0
     [record] = equivalence.records()
