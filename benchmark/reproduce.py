@@ -82,7 +82,7 @@ def reproduce(
         ReproduceError: a job is unknown to `reference`, not done, or was resumed from a checkpoint (a fresh run
             cannot repeat the interrupted one's rows); `baseline` has not rerun it, or did with other code; or
             `scratch` holds a rerun of it by other code than this checkout's."""
-    records, base = _indexed(reference), _indexed(baseline or reference)
+    records, base, reruns = _indexed(reference), _indexed(baseline or reference), _indexed(scratch)
     for job_id in job_ids:
         if job_id not in records.index:
             raise ReproduceError(f"{reference.root}: no stored job {job_id}")
@@ -102,7 +102,6 @@ def reproduce(
                 f"{baseline.root if baseline else reference.root}: job {job_id} was rerun by code "
                 f"{base.at[job_id, 'code']}, not by the stored job's {records.at[job_id, 'code']}"
             )
-        reruns = _indexed(scratch)
         if job_id in scratch.done_ids() and reruns.at[job_id, "code"] != _current_code(records.loc[job_id]):
             raise ReproduceError(
                 f"{scratch.root}: job {job_id} was rerun there by code {reruns.at[job_id, 'code']}, not by this "
