@@ -20,7 +20,8 @@ RECORD = Path(__file__).resolve().parent / "equivalent_code.json"
 
 
 def records() -> list[dict[str, Any]]:
-    """Every accepted equivalence: algorithm, stored, current (fingerprints), reproduced (jobs), commit, date."""
+    """Every accepted equivalence: algorithm, stored, current (fingerprints), reproduced (jobs), against (what the
+    reruns were compared with), machine (their CPU), commit, date."""
     return json.loads(RECORD.read_text())["records"] if RECORD.is_file() else []
 
 
