@@ -97,6 +97,10 @@ def reproduce(
             )
         if baseline is not None and job_id not in baseline.done_ids():
             raise ReproduceError(f"{baseline.root}: no finished rerun of job {job_id}")
+        if baseline is not None and _cpu(base.loc[job_id]) not in (machine(), "not recorded"):
+            raise ReproduceError(
+                f"{baseline.root}: job {job_id} was rerun on another CPU ({_cpu(base.loc[job_id])}, not {machine()})"
+            )
         if base.at[job_id, "code"] != records.at[job_id, "code"]:
             raise ReproduceError(
                 f"{baseline.root if baseline else reference.root}: job {job_id} was rerun by code "
@@ -124,7 +128,7 @@ def reproduce(
         rerun = _indexed(scratch).loc[job_id]
         algorithm, current = job.spec.get("plugin", job.spec["algorithm"]), code_fingerprint(cls)["code"]
         minutes = (_minutes(base.loc[job_id]), _minutes(rerun))
-        against = "the stored rows" if baseline is None else _made_here_by(base.loc[job_id])
+        against = "the stored rows" if baseline is None else _baseline_made_by(base.loc[job_id])
         results.append(
             Reproduction(
                 job_id, record["label"], algorithm, record["code"], current, rows, diagnostics, against, minutes
@@ -138,12 +142,14 @@ def _current_code(record: pd.Series) -> str | None:
     return code_fingerprint(registry.get(spec.get("plugin", spec["algorithm"])))["code"]
 
 
-def _made_here_by(rerun: pd.Series) -> str:
+def _baseline_made_by(rerun: pd.Series) -> str:
     commit = f"commit {rerun['commit'][:12]}{' (dirty)' if rerun['dirty'] else ''}" if rerun["commit"] else "no commit"
-    cpu = rerun.get("machine")
-    return (
-        f"reruns of the stored code on this machine ({cpu if isinstance(cpu, str) else 'CPU not recorded'}, {commit})"
-    )
+    return f"reruns of the stored code here ({commit}, CPU {_cpu(rerun)})"
+
+
+def _cpu(record: pd.Series) -> str:
+    cpu = record.get("machine")
+    return cpu if isinstance(cpu, str) else "not recorded"
 
 
 def _indexed(store: Store) -> pd.DataFrame:

@@ -11,7 +11,7 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 import pytest
 
-from benchmark import equivalence, provenance, registry, report
+from benchmark import equivalence, provenance, registry, report, reproduce
 from benchmark.cli import main
 from benchmark.scheduler import run_suite
 from benchmark.spec import load_suite
@@ -193,8 +193,12 @@ def test_a_job_stored_on_another_machine_is_compared_with_the_stored_codes_rerun
     assert main(["reproduce", str(results), "--into", str(reruns), "--accept"]) == 1 and equivalence.records() == []
     assert main(["reproduce", str(results), "--into", str(reruns), "--baseline", str(baseline), "--accept"]) == 0
     [record] = equivalence.records()
-    assert record["against"].startswith(f"reruns of the stored code on this machine ({provenance.machine()}, commit")
+    assert record["against"].startswith("reruns of the stored code here (commit ")
+    assert record["against"].endswith(f"CPU {provenance.machine()})")
     assert record["machine"] == provenance.machine() and Store(results).stale_ids() == set()
     capsys.readouterr()
     assert main(["reproduce", str(results), "--into", str(tmp_path / "c"), "--baseline", str(reruns)]) == 2
     assert f"{reruns}: job {job_id} was rerun by code" in capsys.readouterr().err  # not by the stored code
+    monkeypatch.setattr(reproduce, "machine", lambda: "another CPU")
+    assert main(["reproduce", str(results), "--into", str(tmp_path / "c"), "--baseline", str(baseline)]) == 2
+    assert f"{baseline}: job {job_id} was rerun on another CPU" in capsys.readouterr().err
