@@ -78,6 +78,16 @@ def reproduce(
     """Rerun `job_ids` of `reference` into `scratch` (those not rerun there yet) and compare them with the stored
     jobs, or with `baseline`'s reruns of them by the stored code.
 
+    Args:
+        reference: the stored results.
+        scratch: the results folder of the reruns by this checkout's code (resumed there).
+        job_ids: the stored jobs to rerun.
+        baseline: reruns of the same jobs by the stored code on this machine, or None to compare with the stored
+            rows themselves.
+
+    Returns:
+        One Reproduction per job, in the order of `job_ids`.
+
     Raises:
         ReproduceError: a job is unknown to `reference`, not done, or was resumed from a checkpoint (a fresh run
             cannot repeat the interrupted one's rows); `baseline` has not rerun it, or did with other code; or
