@@ -93,10 +93,12 @@ def reproduce(
             cannot repeat the interrupted one's rows); `baseline` has not rerun it, or did with other code; or
             `scratch` holds a rerun of it by other code than this checkout's."""
     records, base, reruns = _indexed(reference), _indexed(baseline or reference), _indexed(scratch)
+    stored_done, rerun_done = reference.done_ids(), scratch.done_ids()  # read once: a job table is many files
+    base_done = baseline.done_ids() if baseline is not None else stored_done
     for job_id in job_ids:
         if job_id not in records.index:
             raise ReproduceError(f"{reference.root}: no stored job {job_id}")
-        if records.at[job_id, "status"] != "done" or job_id not in reference.done_ids():
+        if records.at[job_id, "status"] != "done" or job_id not in stored_done:
             raise ReproduceError(f"{reference.root}: job {job_id} is not done")
         if Job(records.at[job_id, "suite"], json.loads(records.at[job_id, "spec"])).id != job_id:
             raise ReproduceError(f"{reference.root}: job {job_id}'s stored spec no longer gives its id")
@@ -105,7 +107,7 @@ def reproduce(
                 f"{reference.root}: job {job_id} was resumed from a checkpoint at step "
                 f"{records.at[job_id, 'resumed_from']}: a fresh run cannot repeat its rows"
             )
-        if baseline is not None and job_id not in baseline.done_ids():
+        if baseline is not None and job_id not in base_done:
             raise ReproduceError(f"{baseline.root}: no finished rerun of job {job_id}")
         if baseline is not None and _cpu(base.loc[job_id]) not in (machine(), "not recorded"):
             raise ReproduceError(
@@ -116,7 +118,8 @@ def reproduce(
                 f"{baseline.root if baseline else reference.root}: job {job_id} was rerun by code "
                 f"{base.at[job_id, 'code']}, not by the stored job's {records.at[job_id, 'code']}"
             )
-        if job_id in scratch.done_ids() and reruns.at[job_id, "code"] != _current_code(records.loc[job_id]):
+        current = code_fingerprint(registry.get(_registered(records.at[job_id, "spec"])))["code"]
+        if job_id in rerun_done and reruns.at[job_id, "code"] != current:
             raise ReproduceError(
                 f"{scratch.root}: job {job_id} was rerun there by code {reruns.at[job_id, 'code']}, not by this "
                 "checkout's: rerun into another folder"
@@ -126,7 +129,8 @@ def reproduce(
     for job_id in job_ids:
         record = records.loc[job_id]
         job = Job(record["suite"], json.loads(record["spec"]))
-        cls = registry.get(job.spec.get("plugin", job.spec["algorithm"]))
+        algorithm = _registered(record["spec"])
+        cls = registry.get(algorithm)
         if job_id not in scratch.done_ids():
             scratch.write(run_job(job), cls.privileged())
         done = job_id in scratch.done_ids()  # a rerun that failed matches nothing
@@ -136,7 +140,7 @@ def reproduce(
             *(pd.read_parquet(s.diagnostics_path(job_id)) for s in both), DIAGNOSTIC_COLUMNS
         )
         rerun = _indexed(scratch).loc[job_id]
-        algorithm, current = job.spec.get("plugin", job.spec["algorithm"]), code_fingerprint(cls)["code"]
+        current = code_fingerprint(cls)["code"]
         minutes = (_minutes(base.loc[job_id]), _minutes(rerun))
         against = "the stored rows" if baseline is None else _baseline_made_by(base.loc[job_id])
         results.append(
@@ -147,14 +151,19 @@ def reproduce(
     return results
 
 
-def _current_code(record: pd.Series) -> str | None:
-    spec = json.loads(record["spec"])
-    return code_fingerprint(registry.get(spec.get("plugin", spec["algorithm"])))["code"]
+def _registered(spec: str) -> str:
+    """The registered algorithm (the plugin) of a stored job's spec."""
+    job = json.loads(spec)
+    return job.get("plugin", job["algorithm"])
 
 
 def _baseline_made_by(rerun: pd.Series) -> str:
-    commit = f"commit {rerun['commit'][:12]}{' (dirty)' if rerun['dirty'] else ''}" if rerun["commit"] else "no commit"
+    commit = f"commit {_commit(rerun['commit'][:12], rerun['dirty'])}" if rerun["commit"] else "no commit"
     return f"reruns of the stored code here ({commit}, CPU {_cpu(rerun)})"
+
+
+def _commit(commit: str, dirty: bool) -> str:
+    return commit + (" (dirty)" if dirty else "")
 
 
 def _cpu(record: pd.Series) -> str:
@@ -185,7 +194,7 @@ def equivalences(reference: Store, results: list[Reproduction]) -> list[dict[str
             "reproduced": jobs,
             "against": against,
             "machine": machine(),
-            "commit": commit["commit"] + (" (dirty)" if commit["dirty"] else "") if commit["commit"] else None,
+            "commit": _commit(commit["commit"], bool(commit["dirty"])) if commit["commit"] else None,
             "date": datetime.date.today().isoformat(),
         }
         for (algorithm, stored, current, against), jobs in sorted(groups.items())
