@@ -2,14 +2,18 @@
 
 With one observation per step, a PPO step's forward pass is mostly per-call overhead, not arithmetic: nn.Module's
 call machinery around every layer and torch.distributions' Categorical (its object, its argument checks). This
-policy runs the same torch operations on the same tensors in the same order, calling the layers' own `forward`
-and the Categorical's formulas directly, so actions, values, log-probabilities, entropies and their gradients are
-bit-identical to `ActorCriticPolicy`'s (tests/test_lean_policy.py trains both and compares every weight), and every
+policy runs the same torch operations on the same tensors in the same order, calling each layer's torch function
+and the Categorical's formulas directly, and its Adam updates all tensors in one `foreach` call, so actions,
+values, log-probabilities, entropies, their gradients and the updated weights are bit-identical to
+`ActorCriticPolicy`'s (tests/test_lean_policy.py trains both and compares every weight), and every
 row a job stores is the same. Written by hand because SB3 has no lighter path and torch.compile would not keep the
 floats (it fuses pointwise operations into its own kernels).
 """
 
 from __future__ import annotations
+
+import weakref
+from collections.abc import Callable
 
 import gymnasium as gym
 import torch
@@ -17,20 +21,37 @@ import torch.nn.functional as F
 from stable_baselines3.common.policies import ActorCriticPolicy
 from torch import nn
 
+Call = Callable[[torch.Tensor], torch.Tensor]
+_PLANS: weakref.WeakKeyDictionary[nn.Module, tuple[Call, ...]] = weakref.WeakKeyDictionary()
+
+
+def _plain_call(layer: nn.Module) -> Call:
+    """The layer's forward as the one torch call it makes (Linear, Tanh), else its own forward."""
+    if type(layer) is nn.Linear:
+        weight, bias = layer.weight, layer.bias  # load_state_dict and .to() change these Parameters in place
+        return lambda x: F.linear(x, weight, bias)
+    if type(layer) is nn.Tanh:
+        return torch.tanh
+    return layer.forward
+
 
 def run_layers(module: nn.Module, x: torch.Tensor) -> torch.Tensor:
-    """module(x) without nn.Module.__call__'s hook handling (SB3 registers no hooks); Sequential layer by layer."""
-    if isinstance(module, nn.Sequential):
-        for layer in module:
-            x = layer.forward(x)
-        return x
-    return module.forward(x)
+    """module(x) without nn.Module.__call__'s hook handling (SB3 registers no hooks) and attribute lookups;
+    Sequential layer by layer. The plan is kept beside the module, not in it, so that a copied module gets its
+    own."""
+    plan = _PLANS.get(module)
+    if plan is None:
+        layers = tuple(module) if isinstance(module, nn.Sequential) else (module,)
+        plan = _PLANS[module] = tuple(_plain_call(layer) for layer in layers)
+    for call in plan:
+        x = call(x)
+    return x
 
 
 def _log_prob(log_probs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
-    """torch.distributions.Categorical.log_prob without its checks: log_probs (batch x n), actions (batch,)."""
-    index, log_pmf = torch.broadcast_tensors(actions.long().unsqueeze(-1), log_probs)
-    return log_pmf.gather(-1, index[..., :1]).squeeze(-1)
+    """torch.distributions.Categorical.log_prob without its checks: log_probs (batch x n), actions (batch,). With
+    these shapes its broadcast index is the actions themselves."""
+    return log_probs.gather(-1, actions.long().unsqueeze(-1)).squeeze(-1)
 
 
 class LeanCategoricalPolicy(ActorCriticPolicy):
@@ -39,6 +60,10 @@ class LeanCategoricalPolicy(ActorCriticPolicy):
     def __init__(self, observation_space: gym.spaces.Space, action_space: gym.spaces.Space, *args, **kwargs) -> None:  # type: ignore[no-untyped-def]
         if not isinstance(action_space, gym.spaces.Discrete) or not isinstance(observation_space, gym.spaces.Box):
             raise TypeError("LeanCategoricalPolicy needs Box observations and a Discrete action space")
+        adam = kwargs.get("optimizer_class", torch.optim.Adam) is torch.optim.Adam
+        if adam and kwargs.get("optimizer_kwargs") is None:
+            # SB3's Adam and eps, with all tensors in one foreach call: on CPU it runs the same per-tensor kernels
+            kwargs["optimizer_kwargs"] = {"eps": 1e-5, "foreach": True}
         super().__init__(observation_space, action_space, *args, **kwargs)
 
     def _latents(self, obs: torch.Tensor, critic: bool = True) -> tuple[torch.Tensor, torch.Tensor | None]:
@@ -62,11 +87,9 @@ class LeanCategoricalPolicy(ActorCriticPolicy):
         values = run_layers(self.value_net, latent_vf)
         log_probs = self._log_probs(latent_pi)
         probs = F.softmax(log_probs, dim=-1)
-        if deterministic:
-            actions = torch.argmax(probs, dim=1)
-        else:  # Categorical.sample
-            actions = torch.multinomial(probs.reshape(-1, probs.shape[-1]), 1, True).T.reshape(probs.shape[:-1])
-        return actions.reshape((-1, *self.action_space.shape)), values, _log_prob(log_probs, actions)
+        # Categorical's mode, or its sample without the reshapes, which change no value of a (batch x n) probs
+        actions = torch.argmax(probs, dim=1) if deterministic else torch.multinomial(probs, 1, True).view(-1)
+        return actions, values, _log_prob(log_probs, actions)
 
     def evaluate_actions(self, obs: torch.Tensor, actions: torch.Tensor) -> tuple[torch.Tensor, ...]:
         latent_pi, latent_vf = self._latents(obs)

@@ -14,6 +14,7 @@ import numpy as np
 import torch
 from pydantic import Field
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.logger import KVWriter
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
@@ -60,12 +61,49 @@ class SharedLayers(BaseFeaturesExtractor):
         return run_layers(self.mlp, observations[:, : self.inputs])
 
 
+class _Infos(list):
+    """DummyVecEnv's list of the envs' last info dicts, which it deep-copies at every step. Each env step returns
+    a new dict, and nothing changes the values in it afterwards, so copying the dicts gives the same infos."""
+
+    def __deepcopy__(self, memo: dict) -> list[dict[str, Any]]:
+        return [dict(info) for info in self]
+
+
 class CopyingDummyVecEnv(DummyVecEnv):
-    """DummyVecEnv that copies a Box observation buffer instead of deep-copying the dict that holds it: the same
-    array, without deepcopy's cost at every step."""
+    """DummyVecEnv that copies a Box observation buffer instead of deep-copying the dict that holds it, and the
+    infos' dicts instead of everything in them: the same values, without deepcopy's cost at every step."""
+
+    def __init__(self, env_fns: list[Callable[[], gym.Env]]) -> None:
+        super().__init__(env_fns)
+        self.buf_infos = _Infos(self.buf_infos)
 
     def _obs_from_buf(self) -> VecEnvObs:
         return self.buf_obs[None].copy() if list(self.buf_obs) == [None] else super()._obs_from_buf()
+
+
+class CopyingRolloutBuffer(RolloutBuffer):
+    """RolloutBuffer whose add() copies each step's arrays once, into the buffer, without first cloning the
+    value and log-probability tensors and copying the arrays (the forward pass made them, under no_grad)."""
+
+    def add(  # type: ignore[override]
+        self,
+        obs: np.ndarray,
+        action: np.ndarray,
+        reward: np.ndarray,
+        episode_start: np.ndarray,
+        value: torch.Tensor,
+        log_prob: torch.Tensor,
+    ) -> None:
+        if log_prob.dim() == 0 or not isinstance(self.observation_space, gym.spaces.Box):
+            return super().add(obs, action, reward, episode_start, value, log_prob)  # the cases it reshapes
+        self.observations[self.pos] = obs
+        self.actions[self.pos] = action.reshape((self.n_envs, self.action_dim))
+        self.rewards[self.pos] = reward
+        self.episode_starts[self.pos] = episode_start
+        self.values[self.pos] = value.numpy().flatten()
+        self.log_probs[self.pos] = log_prob.numpy()
+        self.pos += 1
+        self.full = self.pos == self.buffer_size
 
 
 def make_vec_env(make_env: Callable[[], gym.Env], n_envs: int) -> VecEnv:
@@ -118,6 +156,8 @@ def make_learner(
     spaces = isinstance(env.observation_space, gym.spaces.Box) and isinstance(env.action_space, gym.spaces.Discrete)
     lean = params.learner in ("PPO", "A2C") and spaces
     policy = LeanCategoricalPolicy if lean else "MlpPolicy"  # the same arithmetic, faster (algorithms/lean_policy.py)
+    if lean:
+        hyperparameters.setdefault("rollout_buffer_class", CopyingRolloutBuffer)
     model = cls(policy, env, seed=seed, device="cpu", verbose=0, **hyperparameters)
     if log is not None:
         model.set_logger(Logger(folder=None, output_formats=[Diagnostics(log)]))

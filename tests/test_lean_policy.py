@@ -12,8 +12,9 @@ from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from algorithms.lean_policy import LeanCategoricalPolicy
-from algorithms.sb3 import LearnerParams, make_learner
+from algorithms.sb3 import CopyingDummyVecEnv, LearnerParams, make_learner
 from benchmark.domains import get_domain
+from tests.conftest import ChainWalk
 
 # lunar-lander with the paper's shared 256-256 layers, acrobot with SB3 2.x's separate 64-64 networks.
 CASES = {
@@ -64,3 +65,23 @@ def test_make_learner_uses_the_lean_policy_only_for_discrete_actions() -> None:
     assert isinstance(ppo.policy, LeanCategoricalPolicy)
     dqn = make_learner(LearnerParams(learner="DQN"), DummyVecEnv([get_domain("acrobot").make]), seed=0)
     assert not isinstance(dqn.policy, LeanCategoricalPolicy)
+
+
+def test_the_copying_vec_env_steps_as_dummy_vec_env_and_keeps_each_steps_infos() -> None:
+    """The same observations, rewards, dones and infos at every step, each step's infos as they were when it
+    returned, after later steps replaced the env's own (the terminal observation at the episode's end)."""
+    envs = [DummyVecEnv([ChainWalk, ChainWalk]), CopyingDummyVecEnv([ChainWalk, ChainWalk])]
+    for env in envs:
+        env.reset()
+    right = np.ones(2, dtype=np.int64)
+    history: list[list[Any]] = [[], []]
+    for _ in range(12):  # both envs reach the last cell at step 9 and start again
+        for env, steps in zip(envs, history, strict=True):
+            steps.append(env.step(right))
+    for expected, got in zip(*history, strict=True):
+        for a, b in zip(expected[:3], got[:3], strict=True):  # observations, rewards, dones
+            assert np.array_equal(a, b)
+        for a, b in zip(expected[3], got[3], strict=True):
+            assert a.keys() == b.keys() and all(np.array_equal(a[key], b[key]) for key in a)
+    _, _, dones, infos = history[1][8]
+    assert dones.all() and np.array_equal(infos[0]["terminal_observation"], [1.0])
