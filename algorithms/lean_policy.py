@@ -13,7 +13,7 @@ floats (it fuses pointwise operations into its own kernels).
 from __future__ import annotations
 
 import weakref
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import gymnasium as gym
 import torch
@@ -65,6 +65,14 @@ class LeanCategoricalPolicy(ActorCriticPolicy):
             # SB3's Adam and eps, with all tensors in one foreach call: on CPU it runs the same per-tensor kernels
             kwargs["optimizer_kwargs"] = {"eps": 1e-5, "foreach": True}
         super().__init__(observation_space, action_space, *args, **kwargs)
+        self._all_parameters = tuple(super().parameters())
+
+    def parameters(self, recurse: bool = True) -> Iterator[nn.Parameter]:
+        """nn.Module.parameters, listed once: SB3's gradient clipping asks for them at every minibatch, and walking
+        the module tree cost more than the clipping (the modules are all built, and load_state_dict and .to()
+        change the Parameters in place)."""
+        listed = self.__dict__.get("_all_parameters")
+        return iter(listed) if recurse and listed is not None else super().parameters(recurse)
 
     def _latents(self, obs: torch.Tensor, critic: bool = True) -> tuple[torch.Tensor, torch.Tensor | None]:
         """extract_features and mlp_extractor: (latent_pi, latent_vf), latent_vf None unless `critic`."""

@@ -82,8 +82,9 @@ class CopyingDummyVecEnv(DummyVecEnv):
 
 
 class CopyingRolloutBuffer(RolloutBuffer):
-    """RolloutBuffer whose add() copies each step's arrays once, into the buffer, without first cloning the
-    value and log-probability tensors and copying the arrays (the forward pass made them, under no_grad)."""
+    """RolloutBuffer that copies each array once: add() into the buffer, without first cloning the value and
+    log-probability tensors and copying the arrays (the forward pass made them, under no_grad), and a minibatch's
+    arrays into tensors without a second copy."""
 
     def add(  # type: ignore[override]
         self,
@@ -104,6 +105,9 @@ class CopyingRolloutBuffer(RolloutBuffer):
         self.log_probs[self.pos] = log_prob.numpy()
         self.pos += 1
         self.full = self.pos == self.buffer_size
+
+    def to_torch(self, array: np.ndarray, copy: bool = True) -> torch.Tensor:
+        return torch.as_tensor(array, device=self.device)  # _get_samples' arrays are fresh copies already
 
 
 def make_vec_env(make_env: Callable[[], gym.Env], n_envs: int) -> VecEnv:
