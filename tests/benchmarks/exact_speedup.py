@@ -4,8 +4,9 @@ RolloutBuffer, DummyVecEnv, nn.Module calls), in alternating rounds, so that the
 
     OMP_NUM_THREADS=1 python -m tests.benchmarks.exact_speedup half-cheetah-discrete rl [--rounds 5]
 
-Prints the median training seconds of each and their ratio, and fails unless every round of both gave the same
-rows and diagnostics bit for bit (all but the wall time): the speed-up must not change a number.
+Prints each round's training seconds, the median of each and their ratio, the median of the rounds' own ratios
+(robust to the machine's drift), and fails unless every round of both gave the same rows and diagnostics bit for
+bit (all but the wall time): the speed-up must not change a number.
 """
 
 from __future__ import annotations
@@ -62,10 +63,13 @@ def main() -> int:
     first = outcomes["sb3"][0]
     exact = all(o.status == "done" and same(first, o) for runs in outcomes.values() for o in runs)
     seconds = {name: statistics.median(o.train_seconds for o in runs) for name, runs in outcomes.items()}
+    pairs = [(a.train_seconds, b.train_seconds) for a, b in zip(outcomes["sb3"], outcomes["lean"], strict=True)]
+    print("rounds (SB3's parts, lean), s: " + ", ".join(f"({a:.2f}, {b:.2f})" for a, b in pairs))
     print(
         f"{args.domain} {args.algorithm}, {BUDGETS[args.domain]} steps, median of {args.rounds} rounds: "
         f"SB3's parts {seconds['sb3']:.2f} s, lean {seconds['lean']:.2f} s, "
-        f"speed-up {seconds['sb3'] / seconds['lean']:.2f}x; every round bit-identical: {exact}"
+        f"speed-up {seconds['sb3'] / seconds['lean']:.2f}x (median of the rounds' ratios "
+        f"{statistics.median(a / b for a, b in pairs):.2f}x); every round bit-identical: {exact}"
     )
     return 0 if exact else 1
 
