@@ -95,6 +95,15 @@ class CopyingRolloutBuffer(RolloutBuffer):
         value: torch.Tensor,
         log_prob: torch.Tensor,
     ) -> None:
+        """RolloutBuffer.add: one step of every env.
+
+        Args:
+            obs: observations (envs x obs_dim).
+            action: actions taken (envs,) or (envs x action_dim).
+            reward: rewards (envs,).
+            episode_start: whether each env's episode started with `obs` (envs,).
+            value: the value estimates of `obs` (envs x 1), made under no_grad.
+            log_prob: log-probabilities of the actions (envs,), made under no_grad."""
         if log_prob.dim() == 0 or not isinstance(self.observation_space, gym.spaces.Box):
             return super().add(obs, action, reward, episode_start, value, log_prob)  # the cases it reshapes
         self.observations[self.pos] = obs
