@@ -95,6 +95,7 @@ def reproduce(
     records, base, reruns = _indexed(reference), _indexed(baseline or reference), _indexed(scratch)
     stored_done, rerun_done = reference.done_ids(), scratch.done_ids()  # read once: a job table is many files
     base_done = baseline.done_ids() if baseline is not None else stored_done
+    current: dict[str, str | None] = {}  # this checkout's code fingerprint of each algorithm
     for job_id in job_ids:
         if job_id not in records.index:
             raise ReproduceError(f"{reference.root}: no stored job {job_id}")
@@ -118,8 +119,10 @@ def reproduce(
                 f"{baseline.root if baseline else reference.root}: job {job_id} was rerun by code "
                 f"{base.at[job_id, 'code']}, not by the stored job's {records.at[job_id, 'code']}"
             )
-        current = code_fingerprint(registry.get(_registered(records.at[job_id, "spec"])))["code"]
-        if job_id in rerun_done and reruns.at[job_id, "code"] != current:
+        algorithm = _registered(records.at[job_id, "spec"])
+        if algorithm not in current:
+            current[algorithm] = code_fingerprint(registry.get(algorithm))["code"]
+        if job_id in rerun_done and reruns.at[job_id, "code"] != current[algorithm]:
             raise ReproduceError(
                 f"{scratch.root}: job {job_id} was rerun there by code {reruns.at[job_id, 'code']}, not by this "
                 "checkout's: rerun into another folder"
@@ -131,21 +134,28 @@ def reproduce(
         job = Job(record["suite"], json.loads(record["spec"]))
         algorithm = _registered(record["spec"])
         cls = registry.get(algorithm)
-        if job_id not in scratch.done_ids():
+        if job_id not in rerun_done:
             scratch.write(run_job(job), cls.privileged())
-        done = job_id in scratch.done_ids()  # a rerun that failed matches nothing
+            rerun_done, reruns = scratch.done_ids(), _indexed(scratch)
+        done = job_id in rerun_done  # a rerun that failed matches nothing
         both = (expected, scratch)
         rows = done and identical(*(pd.read_parquet(s.rows_path(job_id)) for s in both), ROW_COLUMNS)
         diagnostics = done and identical(
             *(pd.read_parquet(s.diagnostics_path(job_id)) for s in both), DIAGNOSTIC_COLUMNS
         )
-        rerun = _indexed(scratch).loc[job_id]
-        current = code_fingerprint(cls)["code"]
-        minutes = (_minutes(base.loc[job_id]), _minutes(rerun))
+        minutes = (_minutes(base.loc[job_id]), _minutes(reruns.loc[job_id]))
         against = "the stored rows" if baseline is None else _baseline_made_by(base.loc[job_id])
         results.append(
             Reproduction(
-                job_id, record["label"], algorithm, record["code"], current, rows, diagnostics, against, minutes
+                job_id,
+                record["label"],
+                algorithm,
+                record["code"],
+                current[algorithm],
+                rows,
+                diagnostics,
+                against,
+                minutes,
             )
         )
     return results
