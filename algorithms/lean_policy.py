@@ -2,9 +2,10 @@
 
 With one observation per step, a PPO step's forward pass is mostly per-call overhead, not arithmetic: nn.Module's
 call machinery around every layer and torch.distributions' Categorical (its object, its argument checks). This
-policy runs the same torch operations on the same tensors in the same order, calling each layer's torch function
-and the Categorical's formulas directly, and its Adam updates all tensors in one `foreach` call, so actions,
-values, log-probabilities, entropies, their gradients and the updated weights are bit-identical to
+policy runs the same arithmetic kernels on the same tensors in the same order, calling each layer's torch function
+and the Categorical's formulas directly (its sample as torch.multinomial draws one, without the input checks),
+runs the rollout's no-grad calls in inference mode, and its Adam updates all tensors in one `foreach` call, so
+actions, values, log-probabilities, entropies, their gradients and the updated weights are bit-identical to
 `ActorCriticPolicy`'s (tests/test_lean_policy.py trains both and compares every weight), and every
 row a job stores is the same. Written by hand because SB3 has no lighter path and torch.compile would not keep the
 floats (it fuses pointwise operations into its own kernels).
@@ -46,6 +47,14 @@ def run_layers(module: nn.Module, x: torch.Tensor) -> torch.Tensor:
     for call in plan:
         x = call(x)
     return x
+
+
+def _sample(probs: torch.Tensor) -> torch.Tensor:
+    """torch.multinomial(probs, 1, True).view(-1) as torch computes one draw (aten/src/ATen/native/Distributions.cpp,
+    multinomial_out): the exponential race argmax(p / q), q ~ Exp(1) from the same generator, without the checks of
+    probs it runs first (ten tensor operations for a softmax's output, finite and non-negative). probs (batch x n)
+    -> actions (batch,)."""
+    return torch.argmax(probs / torch.empty_like(probs).exponential_(1), dim=-1)
 
 
 def _log_prob(log_probs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
@@ -91,13 +100,14 @@ class LeanCategoricalPolicy(ActorCriticPolicy):
         return logits - logits.logsumexp(dim=-1, keepdim=True)
 
     def forward(self, obs: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, ...]:
-        latent_pi, latent_vf = self._latents(obs)
-        values = run_layers(self.value_net, latent_vf)
-        log_probs = self._log_probs(latent_pi)
-        probs = F.softmax(log_probs, dim=-1)
-        # Categorical's mode, or its sample without the reshapes, which change no value of a (batch x n) probs
-        actions = torch.argmax(probs, dim=1) if deterministic else torch.multinomial(probs, 1, True).view(-1)
-        return actions, values, _log_prob(log_probs, actions)
+        # SB3's rollout calls it under no_grad; inference mode also skips autograd's version counting (same kernels)
+        with torch.inference_mode(not torch.is_grad_enabled()):
+            latent_pi, latent_vf = self._latents(obs)
+            values = run_layers(self.value_net, latent_vf)
+            log_probs = self._log_probs(latent_pi)
+            probs = F.softmax(log_probs, dim=-1)
+            actions = torch.argmax(probs, dim=1) if deterministic else _sample(probs)  # Categorical's mode or sample
+            return actions, values, _log_prob(log_probs, actions)
 
     def evaluate_actions(self, obs: torch.Tensor, actions: torch.Tensor) -> tuple[torch.Tensor, ...]:
         latent_pi, latent_vf = self._latents(obs)
@@ -111,5 +121,6 @@ class LeanCategoricalPolicy(ActorCriticPolicy):
     def _predict(self, observation: torch.Tensor, deterministic: bool = False) -> torch.Tensor:
         if not deterministic:
             return super()._predict(observation)
-        latent_pi, _ = self._latents(observation, critic=False)
-        return torch.argmax(F.softmax(self._log_probs(latent_pi), dim=-1), dim=1)  # CategoricalDistribution.mode
+        with torch.inference_mode(not torch.is_grad_enabled()):  # SB3's predict calls it under no_grad
+            latent_pi, _ = self._latents(observation, critic=False)
+            return torch.argmax(F.softmax(self._log_probs(latent_pi), dim=-1), dim=1)  # CategoricalDistribution.mode

@@ -11,7 +11,7 @@ import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from algorithms.lean_policy import LeanCategoricalPolicy
+from algorithms.lean_policy import LeanCategoricalPolicy, _sample
 from algorithms.sb3 import CopyingDummyVecEnv, LearnerParams, make_learner
 from benchmark.domains import get_domain
 from tests.conftest import ChainWalk
@@ -58,6 +58,19 @@ def test_training_with_the_lean_policy_gives_sb3s_weights_bit_for_bit(domain: st
             sb3.policy.evaluate_actions(obs, actions), lean.policy.evaluate_actions(obs, actions), strict=True
         ):
             assert torch.equal(a, b)
+
+
+def test_the_lean_sample_draws_torch_multinomials_actions_and_leaves_the_generator_where_it_does() -> None:
+    """Over batch sizes and action counts, an action of probability zero included (a softmax can round to 0)."""
+    generator = torch.Generator().manual_seed(0)
+    for batch, n in [(1, 2), (1, 729), (16, 5), (64, 729)]:
+        probs = torch.softmax(3 * torch.randn(batch, n, generator=generator), dim=-1)
+        probs[:, 0] = 0.0
+        for seed in range(50):
+            torch.manual_seed(seed)
+            expected, next_draw = torch.multinomial(probs, 1, True).view(-1), torch.rand(1)
+            torch.manual_seed(seed)
+            assert torch.equal(_sample(probs), expected) and torch.equal(torch.rand(1), next_draw)
 
 
 def test_make_learner_uses_the_lean_policy_only_for_discrete_actions() -> None:
