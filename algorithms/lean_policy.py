@@ -51,9 +51,9 @@ def run_layers(module: nn.Module, x: torch.Tensor) -> torch.Tensor:
 
 def _sample(probs: torch.Tensor) -> torch.Tensor:
     """torch.multinomial(probs, 1, True).view(-1) as torch computes one draw (aten/src/ATen/native/Distributions.cpp,
-    multinomial_out): the exponential race argmax(p / q), q ~ Exp(1) from the same generator, without the checks of
-    probs it runs first (ten tensor operations for a softmax's output, finite and non-negative). probs (batch x n)
-    -> actions (batch,)."""
+    multinomial_out): the exponential race argmax(p / q), q ~ Exp(1) from the same generator, without the ten
+    tensor operations that check probs first; a softmax's output fails them only when NaN, which the rollout buffer
+    (algorithms/sb3.py) finds once per rollout. probs (batch x n) -> actions (batch,)."""
     return torch.argmax(probs / torch.empty_like(probs).exponential_(1), dim=-1)
 
 

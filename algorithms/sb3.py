@@ -84,7 +84,7 @@ class CopyingDummyVecEnv(DummyVecEnv):
 class CopyingRolloutBuffer(RolloutBuffer):
     """RolloutBuffer that copies each array once: add() into the buffer, without first cloning the value and
     log-probability tensors and copying the arrays (the forward pass made them, under no_grad), and a minibatch's
-    arrays into tensors without a second copy."""
+    arrays into tensors without a second copy. It fails a rollout whose log-probabilities are NaN."""
 
     def add(  # type: ignore[override]
         self,
@@ -114,6 +114,13 @@ class CopyingRolloutBuffer(RolloutBuffer):
         self.log_probs[self.pos] = log_prob.numpy()
         self.pos += 1
         self.full = self.pos == self.buffer_size
+
+    def compute_returns_and_advantage(self, last_values: torch.Tensor, dones: np.ndarray) -> None:
+        # The lean policy samples without torch.multinomial's checks of its probabilities, which fail only when they
+        # are NaN, as are then the log-probabilities: one test per rollout, not ten tensor operations per step.
+        if np.isnan(self.log_probs).any():
+            raise ValueError("the policy's action probabilities became NaN in this rollout: its weights diverged")
+        super().compute_returns_and_advantage(last_values, dones)
 
     def to_torch(self, array: np.ndarray, copy: bool = True) -> torch.Tensor:
         return torch.as_tensor(array, device=self.device)  # _get_samples' arrays are fresh copies already

@@ -73,6 +73,15 @@ def test_the_lean_sample_draws_torch_multinomials_actions_and_leaves_the_generat
             assert torch.equal(_sample(probs), expected) and torch.equal(torch.rand(1), next_draw)
 
 
+def test_a_rollout_whose_action_probabilities_are_nan_fails_as_torch_multinomial_would_have() -> None:
+    params = LearnerParams(hyperparameters={"n_steps": 64, "batch_size": 64})
+    model = make_learner(params, DummyVecEnv([get_domain("acrobot").make]), seed=0)
+    with torch.no_grad():
+        model.policy.action_net.weight[0, 0] = float("nan")  # diverged weights
+    with pytest.raises(ValueError, match="probabilities became NaN"):
+        model.learn(64)
+
+
 def test_make_learner_uses_the_lean_policy_only_for_discrete_actions() -> None:
     ppo = make_learner(LearnerParams(), DummyVecEnv([get_domain("acrobot").make]), seed=0)
     assert isinstance(ppo.policy, LeanCategoricalPolicy)
