@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -128,6 +129,43 @@ def test_batched_reward_equals_algorithm_1(cases: int, envs: int) -> None:
     np.testing.assert_allclose(batched(observations), expected, atol=1e-6)
 
 
+def test_in_float64_the_reward_is_the_float64_networks_own_similarity() -> None:
+    """equality_precision float64 (the authors' E): the reward's pass agrees with the double-precision network to
+    rounding, where the float32 pass of the same weights is some 1e-8 off."""
+    rng = np.random.default_rng(0)
+    torch.manual_seed(0)
+    net = EqualityNet(obs_dim=6, hidden_size=64).to(torch.float64)
+    case_base = [rng.normal(size=(20, 6))]
+    observations = rng.normal(size=(3, 6))
+    with torch.no_grad():
+        exact = np.stack(
+            [net(torch.from_numpy(o).expand(20, 6), torch.from_numpy(case_base[0])).numpy() for o in observations]
+        )
+    double = CaseBaseReward(case_base, tau=0.5, mu=-0.1, dtype="float64")
+    double.refresh(net)
+    single = CaseBaseReward(case_base, tau=0.5, mu=-0.1)
+    single.refresh(net)
+    np.testing.assert_allclose(double.similarity(observations), exact, rtol=0, atol=1e-14)
+    assert np.abs(single.similarity(observations) - exact).max() > 1e-9
+    assert double(observations).dtype == np.float32  # rewards as the learners store them
+
+
+def test_a_float64_equality_net_trains_in_float64() -> None:
+    """train_epochs feeds the pairs in the net's precision: a float64 net's pairs are not rounded to float32 first."""
+    rng = np.random.default_rng(0)
+    agent = rng.normal(size=(4, 30, 2))
+    pairs = sample_pairs(rng, agent, [agent[0, ::5]], window_frame=3, expert_window=1, nu=0)
+    rounded = tuple(a.astype(np.float32) for a in pairs)
+    losses = []
+    for given in (pairs, rounded):
+        torch.manual_seed(0)
+        net = EqualityNet(obs_dim=2, hidden_size=16).to(torch.float64)
+        optimizer = torch.optim.Adam(net.parameters(), lr=1e-3, fused=True)
+        losses.append(train_epochs(net, optimizer, given, 2, 50, "mse", torch.Generator().manual_seed(0)))
+        assert all(p.dtype == torch.float64 for p in net.parameters())
+    assert losses[0] != losses[1] and losses[0] == pytest.approx(losses[1], rel=1e-5)
+
+
 @pytest.mark.parametrize("loss", ["mse", "bce"])
 def test_equality_net_learns_temporal_coherence_on_a_chain(loss: str) -> None:
     """Agent trajectories walk a line from random starts; after training, states a few steps apart are similar
@@ -186,6 +224,23 @@ def chain_job(tmp_path: Path, datasets: Path, seed: int = 0):  # type: ignore[no
     path = tmp_path / f"chain{seed}.yaml"
     path.write_text(CHAIN_SUITE.format(seed=seed))
     return load_suite(path, datasets).jobs[0]
+
+
+def test_equality_precision_float64_trains_the_jobs_equality_net_in_double(
+    tmp_path: Path, chain_datasets: Path
+) -> None:
+    """The switch reaches the job's E: on one seed, its pretraining loss differs from float32's by rounding only."""
+    outcomes = {}
+    for precision in ("float32", "float64"):
+        job = chain_job(tmp_path, chain_datasets)
+        spec = {**job.spec, "budget": 512, "params": {**job.spec["params"], "equality_precision": precision}}
+        outcomes[precision] = run_job(replace(job, spec=spec), chain_datasets)
+        assert outcomes[precision].status == "done", outcomes[precision].error
+    first_loss = {
+        k: next(d["value"] for d in o.diagnostics if d["name"] == "equality_net/loss") for k, o in outcomes.items()
+    }
+    assert first_loss["float32"] != first_loss["float64"]
+    assert first_loss["float32"] == pytest.approx(first_loss["float64"], rel=1e-4)
 
 
 @pytest.mark.slow

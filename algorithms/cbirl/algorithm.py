@@ -71,6 +71,9 @@ class CBIRLParams(LearnerParams):
     reward_precision: Literal["float32", "bfloat16"] = "float32"
     """The reward's one large matrix product in float32, or (opt-in, faster on CPUs with AMX or AVX-512 BF16) in
     bfloat16: not bit-identical, reported apart from float32 runs."""
+    equality_precision: Literal["float32", "float64"] = "float32"
+    """E's weights, its training and the reward's pass in float32 (ours: half the arithmetic) or float64 (the
+    authors' code, which ran E in double precision)."""
 
 
 class CaseBaseRewardEnv(VecEnvWrapper):
@@ -157,10 +160,12 @@ class CBIRL(Algorithm):
         self.expert_window = p.expert_window or max(1, p.window_frame // demos.subsample)
         self.rng = np.random.default_rng(context.seed)
         self.generator = torch.Generator().manual_seed(context.seed)
-        self.net = EqualityNet(self.cases[0].shape[-1], p.hidden_size)
+        self.net = EqualityNet(self.cases[0].shape[-1], p.hidden_size).to(getattr(torch, p.equality_precision))
         self.optimizer = torch.optim.Adam(self.net.parameters(), lr=p.equality_lr, fused=True)
         self.buffer: deque[np.ndarray] = deque(maxlen=p.buffer_trajectories)
-        self.case_reward = CaseBaseReward(self.cases, p.tau, p.mu, p.reward_scale, p.reward_precision)
+        self.case_reward = CaseBaseReward(
+            self.cases, p.tau, p.mu, p.reward_scale, p.reward_precision, p.equality_precision
+        )
         self._train_equality_net(p.pretrain_epochs)
         self.case_reward.refresh(self.net)
         env = CaseBaseRewardEnv(make_vec_env(context.make_env, p.n_envs), self)

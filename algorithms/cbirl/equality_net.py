@@ -137,7 +137,8 @@ def train_epochs(
 
     Returns:
         The mean loss of the last epoch."""
-    s1, s2, target = (torch.from_numpy(np.ascontiguousarray(a, dtype=np.float32)) for a in pairs)
+    dtype = net.first.weight.dtype  # float32, or float64 as the authors ran E
+    s1, s2, target = (torch.from_numpy(np.ascontiguousarray(a)).to(dtype) for a in pairs)
     losses: list[float] = []
     for _ in range(epochs):
         losses = []

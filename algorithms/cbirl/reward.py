@@ -19,17 +19,25 @@ class CaseBaseReward:
 
     E's first layer acts on concat(o, e), so W1 [o; e] + b1 = W1_o o + (W1_e e + b1): the expert half is computed in
     `refresh`, once per Equality-Net update, for the whole case base, and a step costs one envs x cases pass of the
-    rest of the network. It runs in numpy float32 on a copy of E's weights: for the small case bases CB-IRL is made
-    for, torch's per-operation overhead would cost more than the arithmetic (tests/benchmarks/test_cbirl_reward.py).
+    rest of the network. It runs in numpy, in E's precision (`dtype`), on a copy of E's weights: for the small case
+    bases CB-IRL is made for, torch's per-operation overhead would cost more than the arithmetic
+    (tests/benchmarks/test_cbirl_reward.py). Rewards are float32, as the learners store them.
     """
 
     def __init__(
-        self, cases: list[np.ndarray], tau: float, mu: float, scale: str = "clean", precision: str = "float32"
+        self,
+        cases: list[np.ndarray],
+        tau: float,
+        mu: float,
+        scale: str = "clean",
+        precision: str = "float32",
+        dtype: str = "float32",
     ) -> None:
-        self.tau, self.mu = np.float32(tau), np.float32(mu)
+        self.dtype = np.dtype(dtype)
+        self.tau, self.mu = self.dtype.type(tau), np.float32(mu)
         self.bfloat16 = precision == "bfloat16"
         self._w2_bf16: torch.Tensor | None = None
-        self.states = np.concatenate(cases).astype(np.float32)  # cases x obs_dim
+        self.states = np.concatenate(cases).astype(self.dtype)  # cases x obs_dim
         self.positions = np.concatenate([np.arange(len(c)) / len(c) for c in cases]).astype(np.float32)
         if scale == "experiments":
             self.positions -= 1
@@ -52,7 +60,7 @@ class CaseBaseReward:
         """E(o, e) for every observation and case: observations (envs x obs_dim) -> envs x cases."""
         assert self._weights is not None, "call refresh(net) first"
         w1_agent, case_features, w2, b2, w3, b3 = self._weights
-        agent_half = np.asarray(observations, dtype=np.float32) @ w1_agent  # envs x hidden
+        agent_half = np.asarray(observations, dtype=self.dtype) @ w1_agent  # envs x hidden
         first = agent_half[:, None, :] + case_features[None, :, :]  # envs x cases x hidden
         np.maximum(first, 0, out=first)
         flat = first.reshape(-1, first.shape[-1])  # one (envs * cases) x hidden matrix product, in bfloat16 if asked
