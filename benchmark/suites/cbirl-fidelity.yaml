@@ -62,3 +62,8 @@ algorithms:
     params: {<<: *ours, reward_scale: experiments, reset_progress: zero}
     per_domain: *authors
     tasks: [3, 7]
+  cbirl-faithful-float64:  # the faithful mode with E, its training and the reward in float64, as the authors ran E
+    algorithm: cbirl
+    params: {<<: *ours, reward_scale: experiments, reset_progress: zero, equality_precision: float64}
+    per_domain: *authors
+    tasks: [3, 7]
