@@ -604,6 +604,19 @@ def _jobs(
     return jobs
 
 
+def spec_params(params: BaseModel) -> dict[str, Any]:
+    """Validated parameters as a job's spec (and so its id) holds them: every one, but those declared with
+    `Field(..., json_schema_extra={"omit_at_default": True})` while at their default. A parameter added to an
+    algorithm whose results are stored is declared so: the stored jobs keep their ids, and a job that sets it is a
+    new job."""
+    fields = type(params).model_fields
+    return {
+        key: value
+        for key, value in params.model_dump(mode="json").items()
+        if not ((fields[key].json_schema_extra or {}).get("omit_at_default") and value == fields[key].default)
+    }
+
+
 def _params(
     name: str,
     entry: AlgorithmSpec,
@@ -622,7 +635,7 @@ def _params(
         return ("algorithms", name, "sweep") if key in swept else ("algorithms", name, "params")
 
     try:
-        params = cls.Params.model_validate({**entry.params, **per_domain}).model_dump(mode="json")
+        params = spec_params(cls.Params.model_validate({**entry.params, **per_domain}))
     except ValidationError as error:
         for e in error.errors():
             hint = ""

@@ -80,3 +80,15 @@ def test_every_committed_report_ships_the_results_it_was_made_from(folder: Path)
     assert not rows.empty
     assert sorted(rows["job_id"].unique()) == sorted(pd.read_parquet(folder / "rows.parquet")["job_id"].unique())
     assert not list(results.glob("_checkpoints/*")), "checkpoints are scratch, not results"
+
+
+@pytest.mark.parametrize("folder", SHIPPED, ids=[p.name for p in SHIPPED])
+def test_every_stored_job_is_still_a_job_of_its_suite(folder: Path) -> None:
+    """The built-in suite of a committed results folder still gives every stored job's id: a change to a suite or to
+    an algorithm's parameters (a new one must be `omit_at_default`) that renamed them would make `bench run` set the
+    reference results aside as no longer in the suite and rerun them all."""
+    suite_file = Path(__file__).resolve().parent.parent / "benchmark" / "suites" / f"{folder.name}.yaml"
+    if not suite_file.is_file():
+        pytest.skip(f"{folder.name} is not a built-in suite")
+    stored = set(Store(shipped.results_folder(folder)).records()["job_id"])
+    assert stored <= {job.id for job in load_suite(suite_file).jobs}

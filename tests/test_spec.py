@@ -5,8 +5,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+from pydantic import Field
 
-from benchmark.spec import SuiteError, load_suite
+from benchmark.protocol import Params
+from benchmark.spec import SuiteError, load_suite, spec_params
 
 VALID = """\
 name: check
@@ -200,3 +202,16 @@ def test_like_takes_a_suites_tasks_evaluation_and_seeds_where_none_are_given(tmp
     path.write_text("name: mine\nlike: no-such-suite\nalgorithms:\n  random: {}\n")
     with pytest.raises(SuiteError, match=r"mine.yaml:2: like: no such file"):
         load_suite(path)
+
+
+def test_a_parameter_added_as_omit_at_default_enters_the_spec_only_when_set() -> None:
+    """So that adding a parameter to an algorithm leaves its stored jobs' ids as they were."""
+
+    class Before(Params):
+        lr: float = 1e-3
+
+    class After(Before):
+        precision: str = Field("float32", json_schema_extra={"omit_at_default": True})
+
+    assert spec_params(After()) == spec_params(Before()) == {"lr": 1e-3}
+    assert spec_params(After(precision="float64")) == {"lr": 1e-3, "precision": "float64"}

@@ -71,9 +71,10 @@ class CBIRLParams(LearnerParams):
     reward_precision: Literal["float32", "bfloat16"] = "float32"
     """The reward's one large matrix product in float32, or (opt-in, faster on CPUs with AMX or AVX-512 BF16) in
     bfloat16: not bit-identical, reported apart from float32 runs."""
-    equality_precision: Literal["float32", "float64"] = "float32"
+    equality_precision: Literal["float32", "float64"] = Field("float32", json_schema_extra={"omit_at_default": True})
     """E's weights, its training and the reward's pass in float32 (ours: half the arithmetic) or float64 (the
-    authors' code, which ran E in double precision)."""
+    authors' code, which ran E in double precision). Added after the reference results: at its default it is left
+    out of a job's spec, so that their job ids stay as they were."""
 
 
 class CaseBaseRewardEnv(VecEnvWrapper):
