@@ -7,7 +7,8 @@
 #     are on that expert's scale, about the paper's.
 #   - `cbirl-separate`: SB3 2.x's separate policy and value networks of 256-256 instead of the layers shared as the
 #     authors' SB3 1.4 built them.
-#   - `cbirl-float64`: E, its training and the reward in float64, as the authors' code ran E (ours: float32).
+#   - `cbirl-float64`: E, its training and the reward in float64, as the authors' code ran E (ours: float32);
+#     seeds 0-2.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
 # HalfCheetah-v5 against the authors' v2: `python -m tests.benchmarks.cheetah_versions` (v4, v2's model on the
 # mujoco bindings, steps bit for bit like v5; v2 needs mujoco-py, which cannot be installed here).
@@ -26,9 +27,10 @@ algorithms:
                     window_frame: 30, nu: 20, buffer_trajectories: 100, equality_lr: 1.0e-4, learner: PPO}
     per_domain: &shared
       half-cheetah-discrete: {shared_layers: [256, 256], hyperparameters: {learning_rate: 1.0e-4, ent_coef: 0.0}}
-  cbirl-float64:
+  cbirl-float64:  # seeds 1 and 2 beside the paper suite's float32 seeds 1 and 2 (reports/paper)
     algorithm: cbirl
     tasks: [0]
+    seeds: [0, 1, 2]
     params: {<<: *cbirl, equality_precision: float64}
     per_domain: *shared
   cbirl-separate:
