@@ -194,7 +194,9 @@ def build(
         references_refused=joined.refused,
         claims=claims.evaluate(rows, reps, seed),
         cost=job_cost(rows, records),
-        provenance=provenance(records, sorted(Counter(planned[j]["algorithm"] for j in equivalent).items())),
+        provenance=provenance(
+            records, sorted(Counter(planned[j]["algorithm"] for j in equivalent).items()), Counter(code.values())
+        ),
         reps=reps,
         seed=seed,
     )
@@ -375,14 +377,19 @@ def job_cost(rows: pd.DataFrame, records: pd.DataFrame) -> pd.DataFrame:
     return table.iloc[in_order].reset_index(drop=True)
 
 
-def provenance(records: pd.DataFrame, equivalent: list[tuple[str, int]] | None = None) -> dict[str, Any]:
+def provenance(
+    records: pd.DataFrame, equivalent: list[tuple[str, int]] | None = None, made_by: Counter[str] | None = None
+) -> dict[str, Any]:
     """What produced the results: commits, package versions, machines (CPU models) and dataset digests (each with
-    its job count), the spec hash (the job id) of every job, and `equivalent` (algorithms whose jobs were made by
-    code recorded as equivalent to this checkout's, with their job counts)."""
+    its job count), the spec hash (the job id) of every job, `equivalent` (algorithms whose jobs were made by code
+    recorded as equivalent to this checkout's, with their job counts) and, where the rows come from several commits,
+    why they stand together or not (`mixed`, from `made_by`: the done jobs' store.code_status counts)."""
     if records.empty:
         empty = ("commits", "versions", "machines", "datasets", "jobs", "code_differs", "equivalent")
-        return {key: [] for key in empty}
+        return {key: [] for key in empty} | {"mixed": ""}
     specs = records["spec"].map(json.loads)
+    # rows of several commits stand together only where each algorithm's code fingerprint is the same
+    code_differs = sorted(a for a, n in records.groupby("algorithm")["code"].nunique().items() if n > 1)
     commits = (records["commit"].fillna("unknown") + records["dirty"].map({True: " (dirty)", False: ""})).value_counts()
     datasets = pd.Series([f"{s['domain']}: {s['dataset_sha256']}" for s in specs]).value_counts()
     return {
@@ -393,10 +400,30 @@ def provenance(records: pd.DataFrame, equivalent: list[tuple[str, int]] | None =
         ),
         "datasets": sorted(datasets.items()),
         "jobs": sorted(zip(records["label"], records["job_id"], records["status"], strict=True)),
-        # rows of several commits stand together only where each algorithm's code fingerprint is the same
-        "code_differs": sorted(a for a, n in records.groupby("algorithm")["code"].nunique().items() if n > 1),
+        "code_differs": code_differs,
         "equivalent": sorted(equivalent or []),
+        "mixed": mixed_commits(len(commits), code_differs, made_by or Counter()),
     }
+
+
+def mixed_commits(commits: int, code_differs: list[str], made_by: Counter[str]) -> str:
+    """Why rows of several commits may stand in one report: every job was made by this checkout's code or by code
+    recorded as equivalent to it (reruns of some of its jobs by this code matched bit for bit), so none is owed a
+    rerun; or what stops them."""
+    if commits < 2:
+        return ""
+    if code_differs:
+        return "code differs between those commits for: " + ", ".join(code_differs)
+    made = [f"{plural(made_by['current'], 'job')} by this checkout's code"]
+    if made_by["equivalent"]:
+        made.append(
+            f"{plural(made_by['equivalent'], 'job')} by code recorded as equivalent to it (reruns of some of them by"
+            " this code matched bit for bit: benchmark/equivalent_code.json)"
+        )
+    if made_by["stale"]:
+        stale = plural(made_by["stale"], "job")
+        return f"rows of {commits} commits: {', '.join(made)}, and {stale} by other code (stale: rerun them)"
+    return f"rows of {commits} commits stand together: {', '.join(made)}, so none needs a rerun"
 
 
 def readable_versions(versions: str) -> str:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+from collections import Counter
 from pathlib import Path
 
 import numpy as np
@@ -15,6 +16,7 @@ import pytest
 from benchmark import cli, report
 from benchmark.protocol import Algorithm
 from benchmark.registry import register
+from benchmark.report import mixed_commits
 from benchmark.scheduler import run_suite
 from benchmark.spec import load_suite
 from benchmark.store import Store
@@ -327,3 +329,15 @@ def test_provenance_counts_one_job_in_the_singular(results: Path, tmp_path: Path
     text = (out / "report.md").read_text()
     assert "(1 job)" in text and ": 1 job\n" in text and "1 jobs" not in text
     assert "(1 job)" in (out / "report.html").read_text()
+
+
+def test_rows_of_several_commits_say_why_they_stand_together_or_which_are_stale() -> None:
+    assert mixed_commits(1, [], Counter(current=3)) == ""
+    assert mixed_commits(3, [], Counter(current=2, equivalent=4)) == (
+        "rows of 3 commits stand together: 2 jobs by this checkout's code, 4 jobs by code recorded as equivalent to "
+        "it (reruns of some of them by this code matched bit for bit: benchmark/equivalent_code.json), so none needs a "
+        "rerun"
+    )
+    stale = mixed_commits(2, [], Counter(current=1, stale=1))
+    assert "stand together" not in stale and "1 job by other code (stale" in stale
+    assert mixed_commits(2, ["rl"], Counter(current=2)) == "code differs between those commits for: rl"
