@@ -92,6 +92,17 @@ def test_r_pre_at_reset_is_the_reward_of_the_first_state_or_zero_as_the_authors_
     assert zero[1] == 4 + 0  # s_0's Reward is never computed (nor the next episode's first state's)
 
 
+def test_first_step_gives_the_first_step_no_reward_at_alpha_1_as_the_experiments_code_did() -> None:
+    # the experiments code's newEnvironment.step: `reward = 0 if len(self.t_rews) == 1 else t_rews[-1] - t_rews[-2]`
+    first = wrapper_rewards(alpha=1, start=1.0, reset_progress="first-step")
+    assert first[0] == pytest.approx([0.0, 1 / 4, -0.1 - 3 / 4, 0.0])
+    assert first[1] == 4 + 0  # as zero: s_0's Reward is never computed
+    assert wrapper_rewards(alpha=0, reset_progress="first-step")[0] == wrapper_rewards(alpha=0)[0]
+    # reward_every 2 holds Reward between its steps, but the first step is always evaluated: nothing to hold yet
+    held = wrapper_rewards(alpha=1, reward_every=2, start=1.0, reset_progress="first-step")[0]
+    assert held == pytest.approx([0.0, 1 / 4, 0.0, -0.1 - 3 / 4])
+
+
 def test_the_experiments_reward_scale_is_position_minus_one_and_minus_5_over_n_without_a_match() -> None:
     reward = CaseBaseReward(CASES, tau=0.01, mu=-0.1, scale="experiments")
     reward.refresh(distance_net())

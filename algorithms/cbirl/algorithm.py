@@ -66,8 +66,10 @@ class CBIRLParams(LearnerParams):
     reward_scale: Literal["clean", "experiments"] = "clean"
     """`clean`: j / N, and mu when no case is similar (the paper and the authors' clean code); `experiments`:
     (j - N) / N, and (-5 - N) / N when no case is similar (the code that made the paper's numbers)."""
-    reset_progress: Literal["reward", "zero"] = "reward"
-    """r_pre at an episode's first state: its Reward (ours), or 0 (the authors' code)."""
+    reset_progress: Literal["reward", "zero", "first-step"] = "reward"
+    """r_pre at an episode's first state: its Reward (ours); 0 (the authors' clean code, where rewards are j / N;
+    with `reward_scale: experiments` the first step then earns about -1); or `first-step`: the first step's own
+    Reward(s_1), so that it earns (1 - alpha) Reward(s_1), 0 at alpha 1 (the experiments code)."""
     reward_precision: Literal["float32", "bfloat16"] = "float32"
     """The reward's one large matrix product in float32, or (opt-in, faster on CPUs with AMX or AVX-512 BF16) in
     bfloat16: not bit-identical, reported apart from float32 runs."""
@@ -97,10 +99,11 @@ class CaseBaseRewardEnv(VecEnvWrapper):
         return obs
 
     def _begin(self, envs: np.ndarray, obs: np.ndarray) -> None:
-        """r_pre of the envs whose episode starts with `obs`: Reward(s_0), or 0 (reset_progress: zero)."""
+        """r_pre of the envs whose episode starts with `obs`: Reward(s_0), 0 (reset_progress: zero), or NaN until
+        the first step sets it to that step's Reward (first-step)."""
         self.progress = self.progress.copy()  # it may be the array just returned as a step's rewards
-        if self.params.reset_progress == "zero":
-            self.progress[envs] = 0.0
+        if self.params.reset_progress != "reward":
+            self.progress[envs] = 0.0 if self.params.reset_progress == "zero" else np.nan
             self.last[envs] = np.nan  # no reward is remembered for s_0: the next state is always evaluated
         else:
             self.progress[envs] = self.algorithm.reward(obs[envs])
@@ -119,7 +122,7 @@ class CaseBaseRewardEnv(VecEnvWrapper):
         # end of an episode) keeps its reward without a recomputation.
         due = (reached != self.last).any(axis=1)
         if self.params.reward_every > 1:
-            due &= self.t % self.params.reward_every == 0
+            due &= (self.t % self.params.reward_every == 0) | np.isnan(self.progress)  # first-step's first step
         if due.all():
             post = self.algorithm.reward(reached)
             self.last[:] = reached
@@ -128,7 +131,10 @@ class CaseBaseRewardEnv(VecEnvWrapper):
             if due.any():
                 post[due] = self.algorithm.reward(reached[due])
                 self.last[due] = reached[due]
-        rewards = post - self.params.alpha * self.progress if self.params.alpha else post
+        pre = self.progress
+        if self.params.reset_progress == "first-step":
+            pre = np.where(np.isnan(pre), post, pre)
+        rewards = post - self.params.alpha * pre if self.params.alpha else post
         self.progress = post
         for episode, state in zip(self.episodes, reached, strict=True):
             episode.append(state)  # a row of this step's fresh array, never written again

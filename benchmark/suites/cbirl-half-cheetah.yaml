@@ -9,6 +9,9 @@
 #     authors' SB3 1.4 built them.
 #   - `cbirl-float64`: E, its training and the reward in float64, as the authors' code ran E (ours: float32);
 #     seeds 0-2.
+#   - `cbirl-first-step`: the first step of an episode earns no reward, as in the experiments code (`reward = 0 if
+#     len(self.t_rews) == 1`); the faithful mode's `reset_progress: zero` (the clean code's r_pre = 0) earns about -1
+#     there on the experiments' reward scale, some 100 times a step's progress of one case; seeds 0-2.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
 # HalfCheetah-v5 against the authors' v2: `python -m tests.benchmarks.cheetah_versions` (v4, v2's model on the
 # mujoco bindings, steps bit for bit like v5; v2 needs mujoco-py, which cannot be installed here).
@@ -32,6 +35,12 @@ algorithms:
     tasks: [0]
     seeds: [0, 1, 2]
     params: {<<: *cbirl, equality_precision: float64}
+    per_domain: *shared
+  cbirl-first-step:
+    algorithm: cbirl
+    tasks: [0]
+    seeds: [0, 1, 2]
+    params: {<<: *cbirl, reset_progress: first-step}
     per_domain: *shared
   cbirl-separate:
     algorithm: cbirl
