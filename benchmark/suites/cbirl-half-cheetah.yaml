@@ -11,7 +11,8 @@
 #     seeds 0-2.
 #   - `cbirl-first-step`: the first step of an episode earns no reward, as in the experiments code (`reward = 0 if
 #     len(self.t_rews) == 1`); the faithful mode's `reset_progress: zero` (the clean code's r_pre = 0) earns about -1
-#     there on the experiments' reward scale, some 100 times a step's progress of one case; seeds 0-2.
+#     there on the experiments' reward scale, some 100 times a step's progress of one case; seeds 0-2; and
+#     `cbirl-first-step-matched`, the same on task 1's demonstration of the authors' expert's strength, seed 0.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
 # HalfCheetah-v5 against the authors' v2: `python -m tests.benchmarks.cheetah_versions` (v4, v2's model on the
 # mujoco bindings, steps bit for bit like v5; v2 needs mujoco-py, which cannot be installed here).
@@ -40,6 +41,11 @@ algorithms:
     algorithm: cbirl
     tasks: [0]
     seeds: [0, 1, 2]
+    params: {<<: *cbirl, reset_progress: first-step}
+    per_domain: *shared
+  cbirl-first-step-matched:
+    algorithm: cbirl
+    tasks: [1]
     params: {<<: *cbirl, reset_progress: first-step}
     per_domain: *shared
   cbirl-separate:
