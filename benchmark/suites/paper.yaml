@@ -20,6 +20,9 @@ tasks:
      demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
 algorithms:
   cbirl:
+    # reset_progress: zero is the authors' clean code's; their experiments code's is first-step (README,
+    # Deviations), which differs where alpha is 1: lunar-lander and half-cheetah-discrete, whose jobs are yet to be
+    # rerun with it (cbirl-half-cheetah measured it)
     params: {mu: -0.1, hidden_size: 256, reward_scale: experiments, reset_progress: zero}
     per_domain:
       mountain-car:
