@@ -6,6 +6,7 @@ from dataclasses import replace
 from pathlib import Path
 from types import SimpleNamespace
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
@@ -66,7 +67,9 @@ def wrapper_rewards(
         evaluated.append(len(observations))
         return case_reward(observations)
 
-    params = SimpleNamespace(alpha=alpha, reward_every=reward_every, reset_progress=reset_progress)
+    params = SimpleNamespace(
+        alpha=alpha, reward_every=reward_every, reset_progress=reset_progress, eval_episode_every=0
+    )
     stub = SimpleNamespace(params=params, reward=reward, add_episode=episodes.append)
     clock = DummyVecEnv([lambda: Clock(truncate_at=4, freeze_at=freeze_at, start=start)])
     env = CaseBaseRewardEnv(clock, stub)  # type: ignore[arg-type]
@@ -252,6 +255,29 @@ def test_equality_precision_float64_trains_the_jobs_equality_net_in_double(
     }
     assert first_loss["float32"] != first_loss["float64"]
     assert first_loss["float32"] == pytest.approx(first_loss["float64"], rel=1e-4)
+
+
+def test_eval_episode_every_adds_a_deterministic_episode_to_e_after_every_two_agent_episodes(
+    tmp_path: Path, chain_datasets: Path
+) -> None:
+    """With eval_episode_every = 2 horizons, E's buffer holds agent, agent, greedy, ...; 300 steps end before PPO's
+    first update (256 of the learner's own steps), so every greedy episode is the initial policy's rollout."""
+    job = chain_job(tmp_path, chain_datasets)
+    spec = {**job.spec, "budget": 300, "params": {**job.spec["params"], "eval_episode_every": 60}}
+    trained: list = []
+    outcome = run_job(replace(job, spec=spec), chain_datasets, inspect=trained.append)
+    assert outcome.status == "done", outcome.error
+    algorithm = trained[0]
+    env, states = gym.make("BenchChain-v0"), []
+    obs, _ = env.reset()
+    for _ in range(31):  # the deterministic rollout, frozen at its last state as the task's fixed horizon does
+        states.append(obs)
+        if obs[0] < 1.0:
+            obs = env.step(int(algorithm.predict(obs[None])[0]))[0]
+    greedy = np.stack(states)
+    buffer = list(algorithm.buffer)
+    assert len(buffer) == 10 and algorithm.learner_steps == 300 - 3 * 30  # 7 agent episodes and 3 greedy ones
+    assert [i for i, b in enumerate(buffer) if np.array_equal(b, greedy)] == [2, 5, 8]
 
 
 @pytest.mark.slow

@@ -18,6 +18,7 @@ from __future__ import annotations
 from collections import deque
 from typing import Any, Literal
 
+import gymnasium as gym
 import numpy as np
 import torch
 from pydantic import Field
@@ -77,6 +78,10 @@ class CBIRLParams(LearnerParams):
     """E's weights, its training and the reward's pass in float32 (ours: half the arithmetic) or float64 (the
     authors' code, which ran E in double precision). Added after the reference results: at its default it is left
     out of a job's spec, so that their job ids stay as they were."""
+    eval_episode_every: int = Field(0, ge=0, json_schema_extra={"omit_at_default": True})
+    """Every this many of the learner's steps, one deterministic episode of the policy (in a new env of the task,
+    its steps counted against the budget) also enters E's buffer and trains E, as the episode of the authors'
+    EvalCallback did in their training env every 10,000 steps; 0 (ours): E sees the learner's episodes only."""
 
 
 class CaseBaseRewardEnv(VecEnvWrapper):
@@ -140,6 +145,12 @@ class CaseBaseRewardEnv(VecEnvWrapper):
             episode.append(state)  # a row of this step's fresh array, never written again
         if any_done:
             self._start_episodes(np.flatnonzero(dones), obs)
+        if every := self.params.eval_episode_every:
+            before = self.algorithm.learner_steps
+            self.algorithm.learner_steps += len(obs)
+            if self.algorithm.learner_steps // every > before // every:
+                self.algorithm.add_greedy_episode()
+                self.last[:] = np.nan  # E has changed
         return obs, rewards, dones, infos
 
     def _start_episodes(self, finished: np.ndarray, obs: np.ndarray) -> None:
@@ -170,6 +181,8 @@ class CBIRL(Algorithm):
         self.net = EqualityNet(self.cases[0].shape[-1], p.hidden_size).to(getattr(torch, p.equality_precision))
         self.optimizer = torch.optim.Adam(self.net.parameters(), lr=p.equality_lr, fused=True)
         self.buffer: deque[np.ndarray] = deque(maxlen=p.buffer_trajectories)
+        self.learner_steps = 0  # the learner's own env steps (eval_episode_every's clock)
+        self.greedy_env: gym.Env | None = None
         self.case_reward = CaseBaseReward(
             self.cases, p.tau, p.mu, p.reward_scale, p.reward_precision, p.equality_precision
         )
@@ -185,6 +198,19 @@ class CBIRL(Algorithm):
         """An agent trajectory (horizon+1 x obs_dim) enters the buffer, then E trains on a fresh pair set."""
         self.buffer.append(states)
         self._train_equality_net(self.params.epochs)
+
+    def add_greedy_episode(self) -> None:
+        """One episode of the deterministic policy enters the buffer and trains E (eval_episode_every). Its env is
+        seeded from this algorithm's generator, so that a resumed job draws the same starts."""
+        if self.greedy_env is None:
+            self.greedy_env = self.context.make_env()
+        obs, _ = self.greedy_env.reset(seed=int(self.rng.integers(2**31)))
+        states, ended = [obs], False
+        while not ended:
+            obs, _, terminated, truncated, _ = self.greedy_env.step(self.predict(obs[None])[0])
+            states.append(obs)
+            ended = terminated or truncated
+        self.add_episode(np.stack(states).astype(self.context.observation_space.dtype, copy=False))
 
     def _train_equality_net(self, epochs: int) -> None:
         if epochs == 0:
@@ -213,6 +239,7 @@ class CBIRL(Algorithm):
             "buffer": [torch.from_numpy(states) for states in self.buffer],
             "rng": self.rng.bit_generator.state,
             "generator": self.generator.get_state(),
+            "learner_steps": self.learner_steps,
         }
 
     def load_state(self, state: dict[str, Any], steps_used: int) -> None:
@@ -223,4 +250,5 @@ class CBIRL(Algorithm):
         self.buffer.extend(states.numpy() for states in state["buffer"])
         self.rng.bit_generator.state = state["rng"]
         self.generator.set_state(state["generator"])
+        self.learner_steps = state.get("learner_steps", steps_used)
         self.case_reward.refresh(self.net)

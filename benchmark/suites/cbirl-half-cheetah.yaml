@@ -12,7 +12,9 @@
 #   - `cbirl-first-step`: the first step of an episode earns no reward, as in the experiments code (`reward = 0 if
 #     len(self.t_rews) == 1`); the faithful mode's `reset_progress: zero` (the clean code's r_pre = 0) earns about -1
 #     there on the experiments' reward scale, some 100 times a step's progress of one case; seeds 0-2; and
-#     `cbirl-first-step-matched`, the same on task 1's demonstration of the authors' expert's strength, seed 0.
+#     `cbirl-first-step-matched`, the same on task 1's demonstration of the authors' expert's strength, seeds 0-2.
+#   - `cbirl-first-step-eval`: first-step, and every 10,000 steps one deterministic episode of the policy enters
+#     E's buffer and trains E, as the authors' EvalCallback's episode in their training env did; seeds 0-2.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
 # HalfCheetah-v5 against the authors' v2: `python -m tests.benchmarks.cheetah_versions` (v4, v2's model on the
 # mujoco bindings, steps bit for bit like v5; v2 needs mujoco-py, which cannot be installed here).
@@ -46,7 +48,14 @@ algorithms:
   cbirl-first-step-matched:
     algorithm: cbirl
     tasks: [1]
+    seeds: [0, 1, 2]
     params: {<<: *cbirl, reset_progress: first-step}
+    per_domain: *shared
+  cbirl-first-step-eval:
+    algorithm: cbirl
+    tasks: [0]
+    seeds: [0, 1, 2]
+    params: {<<: *cbirl, reset_progress: first-step, eval_episode_every: 10000}
     per_domain: *shared
   cbirl-separate:
     algorithm: cbirl
