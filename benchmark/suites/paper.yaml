@@ -21,8 +21,8 @@ tasks:
 algorithms:
   cbirl:
     # reset_progress: zero is the authors' clean code's; their experiments code's is first-step (README,
-    # Deviations), which differs where alpha is 1: lunar-lander and half-cheetah-discrete, whose jobs are yet to be
-    # rerun with it (cbirl-half-cheetah measured it)
+    # Deviations). They differ only where alpha is 1: lunar-lander and half-cheetah-discrete use first-step, the
+    # fast domains keep zero (the same rewards at alpha 0, and their jobs' ids)
     params: {mu: -0.1, hidden_size: 256, reward_scale: experiments, reset_progress: zero}
     per_domain:
       mountain-car:
@@ -63,6 +63,7 @@ algorithms:
         equality_lr: 1.0e-4
         learner: PPO
         shared_layers: [256, 256]
+        reset_progress: first-step
         hyperparameters: &lunar-lander-ppo {learning_rate: 1.0e-4}
       half-cheetah-discrete:  # the experiments code: nu 20 (the clean config: 100), no entropy bonus (clean: 0.001)
         tau: 0.05
@@ -73,6 +74,7 @@ algorithms:
         equality_lr: 1.0e-4
         learner: PPO
         shared_layers: [256, 256]
+        reset_progress: first-step
         hyperparameters: &half-cheetah-ppo {learning_rate: 1.0e-4, ent_coef: 0.0}
   gaifo-paper:  # every expert state as 1-step pairs; half-cheetah: 10-step expert pairs against 1-step agent pairs
     seeds: 3
