@@ -1,5 +1,6 @@
-# Why does CB-IRL not rise on half-cheetah-discrete in the faithful mode? The paper suite's CB-IRL job (task 0,
-# `cbirl`: the same job as paper's) against one change at a time, on the same seed:
+# Why does CB-IRL not rise on half-cheetah-discrete in the faithful mode? The paper suite's CB-IRL job as it was
+# before it took `reset_progress: first-step` (task 0, `cbirl`, with `zero`) against one change at a time, on the
+# same seed:
 #   - task 1: a demonstration of the authors' expert's strength (their training mean 1595.6; ours scores 2538.9),
 #     recorded by the shipped expert's recipe trained for 174k of its 600k steps (1554.0): PPO's first steps are
 #     the shipped expert's own (same seed, constant learning rate). Made by `bench datasets --root R build
