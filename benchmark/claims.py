@@ -14,7 +14,8 @@ final IQM over seeds of at least NEAR_OPTIMAL; "better" needs the 95% interval o
 collapses, a collapse being a run whose evaluation falls below COLLAPSED after it first reached REACHED; "can no
 longer learn" is a final IQM below COLLAPSED. Only the paper's setting counts: per domain the one task of one
 trajectory at every 10th state that CB-IRL ran (a domain with several such tasks, as in an ablation suite, is left
-out). The rival is `gaifo-paper` (the paper's GAIfO, which saw every state) where it ran, else `gaifo`.
+out). The rival is `gaifo-paper` (the paper's GAIfO, which saw every state, every 10th on half-cheetah-discrete)
+where it ran, else `gaifo`.
 """
 
 from __future__ import annotations
@@ -106,6 +107,19 @@ def _verdict(results: list[bool], runs: list[int]) -> str:
     return "holds" if all(results) else ("partly" if any(results) else "does not hold")
 
 
+def states_seen(subsample: pd.Series) -> str:
+    """What the rival saw, from its subsample per domain (CB-IRL's is 10): the paper's GAIfO saw every state, but
+    every 10th on half-cheetah-discrete (the authors' GAIfO data there); ours (`gaifo`) sees CB-IRL's states."""
+
+    def phrase(k: int) -> str:
+        return {1: "every state", 10: "the same states"}.get(k, f"every {k}th state")
+
+    if subsample.nunique() == 1:
+        return "which saw " + phrase(int(subsample.iloc[0]))
+    groups = subsample.groupby(subsample).groups
+    return "which saw " + "; ".join(f"{phrase(int(k))} on {', '.join(domains)}" for k, domains in groups.items())
+
+
 def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]:
     """The claims that the runs in `rows` (every evaluation episode, with task and domain) bear on; [] where no
     domain has the paper's setting."""
@@ -150,11 +164,7 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
         evidence = f"IQM(cbirl) - IQM({rival}), 95% CI: " + "; ".join(
             f"{d} {point:+.2f} [{lower:+.2f}, {upper:+.2f}]" for d, (point, lower, upper) in differences.items()
         )
-        # the paper's GAIfO saw every state; ours (`gaifo`) sees CB-IRL's every 10th unless its entry says otherwise
-        kept = rows.loc[rows["algorithm"] == rival, "subsample"].unique()
-        seen = {1: "which saw every state", 10: "which saw the same states"}.get(
-            kept[0] if len(kept) == 1 else 0, "which saw other states"
-        )
+        seen = states_seen(rows.loc[rows["algorithm"] == rival].groupby("domain")["subsample"].first())
         claims.append(Claim(2, STATEMENTS[2].format(rival=rival, seen=seen), evidence, verdict))
 
         lines, steadier = [], []

@@ -70,6 +70,14 @@ def test_a_worse_cbirl_does_not_hold_and_few_seeds_cannot_tell() -> None:
     assert {c.verdict for c in claims.evaluate(two_seeds, reps=200)} == {claims.CANNOT_TELL}
 
 
+def test_claim_2_says_per_domain_what_the_rival_saw_where_the_domains_differ() -> None:
+    subsample = pd.Series({"acrobot": 1, "half-cheetah-discrete": 10, "lunar-lander": 1})  # the paper's GAIfO
+    assert claims.states_seen(subsample) == (
+        "which saw every state on acrobot, lunar-lander; the same states on half-cheetah-discrete"
+    )
+    assert claims.states_seen(pd.Series({"acrobot": 5})) == "which saw every 5th state"
+
+
 def test_half_cheetah_must_show_the_largest_difference() -> None:
     middling = [[0.5, 0.6, 0.6 + 0.01 * seed] for seed in range(5)]
     rows = pd.concat(
