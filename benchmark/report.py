@@ -409,12 +409,13 @@ def provenance(
 def mixed_commits(commits: int, code_differs: list[str], made_by: Counter[str]) -> str:
     """Why rows of several commits may stand in one report: every job was made by this checkout's code or by code
     recorded as equivalent to it (reruns of some of its jobs by this code matched bit for bit), so none is owed a
-    rerun; or what stops them."""
+    rerun; or what stops them. An algorithm whose code differs between the commits stands with the rest when each
+    of its fingerprints is this checkout's or recorded as equivalent to it (no job is stale)."""
     if commits < 2:
         return ""
-    if code_differs:
+    if code_differs and (made_by["stale"] or not made_by):
         return "code differs between those commits for: " + ", ".join(code_differs)
-    made = [f"{plural(made_by['current'], 'job')} by this checkout's code"]
+    made = [f"{plural(made_by['current'], 'job')} by this checkout's code"] if made_by["current"] else []
     if made_by["equivalent"]:
         made.append(
             f"{plural(made_by['equivalent'], 'job')} by code recorded as equivalent to it (reruns of some of them by"

@@ -340,4 +340,9 @@ def test_rows_of_several_commits_say_why_they_stand_together_or_which_are_stale(
     )
     stale = mixed_commits(2, [], Counter(current=1, stale=1))
     assert "stand together" not in stale and "1 job by other code (stale" in stale
-    assert mixed_commits(2, ["rl"], Counter(current=2)) == "code differs between those commits for: rl"
+    assert mixed_commits(2, ["rl"], Counter(current=1, stale=1)) == "code differs between those commits for: rl"
+    # two fingerprints, both recorded as equivalent to this checkout's code: nothing is owed a rerun
+    assert mixed_commits(2, ["rl"], Counter(equivalent=3)) == (
+        "rows of 2 commits stand together: 3 jobs by code recorded as equivalent to it (reruns of some of them by this "
+        "code matched bit for bit: benchmark/equivalent_code.json), so none needs a rerun"
+    )
