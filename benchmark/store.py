@@ -4,7 +4,8 @@
     results/<suite>/_jobs/<job id>.parquet          the job's record: status, error, timings, spec, versions,
                                                     commit, machine (CPU), code fingerprint
     results/<suite>/_diagnostics/<job id>.parquet   what the algorithm logged while training (step, name, value)
-    results/<suite>/_superseded/                    rows of jobs no longer in the suite (a changed spec), kept, not read
+    results/<suite>/_superseded/                    rows, records and diagnostics of jobs no longer in the suite (a
+                                                    changed spec), kept, not read
 
 `pandas.read_parquet("results/<suite>")` reads every row of the suite in one call (pyarrow skips names that start
 with "_" or "."), and `pandas.read_parquet("results/<suite>/_jobs")` the job table. A job counts as done only once
@@ -285,12 +286,15 @@ class Store:
         return {job_id for job_id, status in self.code_status().items() if status == "stale"}
 
     def set_aside_superseded(self, current_ids: set[str]) -> list[str]:
-        """Move rows of jobs that the suite no longer has out of the read path; returns their ids."""
-        moved = []
-        for path in sorted(self.root.glob("*.parquet")):
-            if path.stem not in current_ids:
-                target = self.root / "_superseded" / path.name
-                target.parent.mkdir(exist_ok=True)
-                os.replace(path, target)
-                moved.append(path.stem)
+        """Move the rows, record and diagnostics of jobs that the suite no longer has out of the read path, into
+        _superseded/ (the same layout); returns their ids."""
+        stored = {path.stem for folder in (self.root, self.jobs_dir) for path in folder.glob("*.parquet")}
+        moved = sorted(stored - current_ids)
+        for job_id in moved:
+            # the rows last: a crash part way leaves them here, and the next run moves the rest
+            for source in (self.record_path(job_id), self.diagnostics_path(job_id), self.rows_path(job_id)):
+                if source.exists():
+                    target = self.root / "_superseded" / source.relative_to(self.root)
+                    target.parent.mkdir(parents=True, exist_ok=True)
+                    os.replace(source, target)
         return moved

@@ -118,6 +118,10 @@ def test_a_changed_spec_runs_anew_and_old_rows_are_set_aside(tmp_path: Path) -> 
     assert summary.skipped == 0 and summary.done == 3
     assert len(pd.read_parquet(tmp_path / "out")) == 3 * 2 * 3
     assert len(list((tmp_path / "out" / "_superseded").glob("*.parquet"))) == 3
+    # their records and diagnostics go with them: the job table holds the suite's jobs only
+    assert len(pd.read_parquet(tmp_path / "out" / "_jobs")) == 3
+    assert len(list((tmp_path / "out" / "_superseded" / "_jobs").glob("*.parquet"))) == 3
+    assert len(list((tmp_path / "out" / "_superseded" / "_diagnostics").glob("*.parquet"))) == 3
 
 
 def test_cli_refuses_a_bad_suite_without_traceback(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
