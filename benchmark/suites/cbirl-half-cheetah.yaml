@@ -7,7 +7,7 @@
 #     half-cheetah-discrete --steps 174000` and `bench datasets --root R export half-cheetah-discrete`; its scores
 #     are on that expert's scale, about the paper's.
 #   - `cbirl-separate`: SB3 2.x's separate policy and value networks of 256-256 instead of the layers shared as the
-#     authors' SB3 1.4 built them.
+#     authors' SB3 1.4 built them; `cbirl-first-step-separate` the same with first-step (below), seeds 0-2.
 #   - `cbirl-float64`: E, its training and the reward in float64, as the authors' code ran E (ours: float32);
 #     seeds 0-2.
 #   - `cbirl-first-step`: the first step of an episode earns no reward, as in the experiments code (`reward = 0 if
@@ -62,9 +62,15 @@ algorithms:
     algorithm: cbirl
     tasks: [0]
     params: *cbirl
-    per_domain:
+    per_domain: &separate
       half-cheetah-discrete:
         hyperparameters: {learning_rate: 1.0e-4, ent_coef: 0.0, policy_kwargs: {net_arch: [256, 256]}}
+  cbirl-first-step-separate:
+    algorithm: cbirl
+    tasks: [0]
+    seeds: [0, 1, 2]
+    params: {<<: *cbirl, reset_progress: first-step}
+    per_domain: *separate
   rl:
     tasks: [0]
     per_domain:
