@@ -4,8 +4,9 @@ With one observation per step, a PPO step's forward pass is mostly per-call over
 call machinery around every layer and torch.distributions' Categorical (its object, its argument checks). This
 policy runs the same arithmetic kernels on the same tensors in the same order, calling each layer's torch function
 and the Categorical's formulas directly (its sample as torch.multinomial draws one, without the input checks),
-runs the rollout's no-grad calls in inference mode, and its Adam updates all tensors in one `foreach` call, so
-actions, values, log-probabilities, entropies, their gradients and the updated weights are bit-identical to
+runs the rollout's no-grad calls in inference mode and is called without nn.Module's hook handling, and its Adam
+updates all tensors in one `foreach` call, made directly (`LeanAdam`), so actions, values, log-probabilities,
+entropies, their gradients and the updated weights are bit-identical to
 `ActorCriticPolicy`'s (tests/test_lean_policy.py trains both and compares every weight), and every
 row a job stores is the same. Written by hand because SB3 has no lighter path and torch.compile would not keep the
 floats (it fuses pointwise operations into its own kernels).
@@ -21,6 +22,7 @@ import torch
 import torch.nn.functional as F
 from stable_baselines3.common.policies import ActorCriticPolicy
 from torch import nn
+from torch.optim.adam import _multi_tensor_adam
 
 Call = Callable[[torch.Tensor], torch.Tensor]
 _PLANS: weakref.WeakKeyDictionary[nn.Module, tuple[Call, ...]] = weakref.WeakKeyDictionary()
@@ -63,6 +65,50 @@ def _log_prob(log_probs: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
     return log_probs.gather(-1, actions.long().unsqueeze(-1)).squeeze(-1)
 
 
+class LeanAdam(torch.optim.Adam):
+    """torch.optim.Adam with foreach=True whose steps call its multi-tensor update directly, without Optimizer.step's
+    profiler range, hook handling and per-step state checks (some 75 of 370 us per step on SB3's 256-256 policy):
+    the same kernels on the same tensors, so the same weights and moments. The first step, which creates the state,
+    and any setting other than SB3's go through Adam.step. `_multi_tensor_adam` is torch's private function (torch
+    is pinned); tests/test_lean_policy.py compares the trained weights with SB3's own Adam's."""
+
+    def __init__(self, params, **kwargs) -> None:  # type: ignore[no-untyped-def]
+        super().__init__(params, **{**kwargs, "foreach": True})
+
+    @torch.no_grad()
+    def step(self, closure: Callable[[], float] | None = None) -> float | None:  # type: ignore[override]
+        group = self.param_groups[0]
+        params = [p for p in group["params"] if p.grad is not None]
+        states = [self.state.get(p) for p in params]
+        plain = not (group["amsgrad"] or group["maximize"] or group["capturable"] or group["differentiable"])
+        hooked = self._optimizer_step_pre_hooks or self._optimizer_step_post_hooks
+        if closure is not None or len(self.param_groups) > 1 or not plain or hooked or not all(states):
+            return super().step(closure)
+        beta1, beta2 = group["betas"]
+        _multi_tensor_adam(
+            params,
+            [p.grad for p in params],
+            [s["exp_avg"] for s in states],  # type: ignore[index]
+            [s["exp_avg_sq"] for s in states],  # type: ignore[index]
+            [],
+            [s["step"] for s in states],  # type: ignore[index]
+            None,
+            None,
+            amsgrad=False,
+            has_complex=False,
+            beta1=beta1,
+            beta2=beta2,
+            lr=group["lr"],
+            weight_decay=group["weight_decay"],
+            eps=group["eps"],
+            maximize=False,
+            capturable=False,
+            differentiable=False,
+            decoupled_weight_decay=group["decoupled_weight_decay"],
+        )
+        return None
+
+
 class LeanCategoricalPolicy(ActorCriticPolicy):
     """ActorCriticPolicy for a Discrete action space and an MLP over Box observations, as SB3 builds it."""
 
@@ -72,7 +118,7 @@ class LeanCategoricalPolicy(ActorCriticPolicy):
         adam = kwargs.get("optimizer_class", torch.optim.Adam) is torch.optim.Adam
         if adam and kwargs.get("optimizer_kwargs") is None:
             # SB3's Adam and eps, with all tensors in one foreach call: on CPU it runs the same per-tensor kernels
-            kwargs["optimizer_kwargs"] = {"eps": 1e-5, "foreach": True}
+            kwargs |= {"optimizer_class": LeanAdam, "optimizer_kwargs": {"eps": 1e-5}}
         super().__init__(observation_space, action_space, *args, **kwargs)
         self._all_parameters = tuple(super().parameters())
 
@@ -98,6 +144,10 @@ class LeanCategoricalPolicy(ActorCriticPolicy):
         """Categorical(logits=...).logits: the action net's logits, normalised."""
         logits = run_layers(self.action_net, latent_pi)
         return logits - logits.logsumexp(dim=-1, keepdim=True)
+
+    def __call__(self, obs: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, ...]:
+        """forward, without nn.Module.__call__'s hook handling: SB3 registers no hooks on its policy."""
+        return self.forward(obs, deterministic)
 
     def forward(self, obs: torch.Tensor, deterministic: bool = False) -> tuple[torch.Tensor, ...]:
         # SB3's rollout calls it under no_grad; inference mode also skips autograd's version counting (same kernels)

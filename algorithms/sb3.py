@@ -6,19 +6,22 @@ The supported helpers for plugins (documented in algorithms/README.md): `Learner
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 import torch
 from pydantic import Field
+from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.buffers import RolloutBuffer
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.logger import KVWriter
+from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
-from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs
+from stable_baselines3.common.vec_env.base_vec_env import VecEnvObs, VecEnvStepReturn
 from torch import nn
 
 from algorithms.lean_policy import LeanCategoricalPolicy, run_layers
@@ -80,6 +83,22 @@ class CopyingDummyVecEnv(DummyVecEnv):
     def _obs_from_buf(self) -> VecEnvObs:
         return self.buf_obs[None].copy() if list(self.buf_obs) == [None] else super()._obs_from_buf()
 
+    def step_wait(self) -> VecEnvStepReturn:
+        """DummyVecEnv.step_wait for one env with a Box observation (the harness's usual case), without the loop
+        over envs and observation keys."""
+        if self.num_envs != 1 or list(self.buf_obs) != [None]:
+            return super().step_wait()
+        env = self.envs[0]
+        obs, reward, terminated, truncated, info = env.step(self.actions[0])
+        done = terminated or truncated
+        info["TimeLimit.truncated"] = truncated and not terminated
+        if done:
+            info["terminal_observation"] = obs
+            obs, self.reset_infos[0] = env.reset()
+        self.buf_rews[0], self.buf_dones[0], self.buf_infos[0] = reward, done, info
+        self.buf_obs[None][0] = obs
+        return self.buf_obs[None].copy(), self.buf_rews.copy(), self.buf_dones.copy(), [dict(info)]
+
 
 class CopyingRolloutBuffer(RolloutBuffer):
     """RolloutBuffer that copies each array once: add() into the buffer, without first cloning the value and
@@ -124,6 +143,87 @@ class CopyingRolloutBuffer(RolloutBuffer):
 
     def to_torch(self, array: np.ndarray, copy: bool = True) -> torch.Tensor:
         return torch.as_tensor(array, device=self.device)  # _get_samples' arrays are fresh copies already
+
+
+def clip_grad_norm(parameters: Iterable[torch.Tensor], max_norm: float, *args: Any, **kwargs: Any) -> torch.Tensor:
+    """torch.nn.utils.clip_grad_norm_ (2-norm, foreach) for gradients on the CPU, with the same kernels in the same
+    order (the norm of the gradients' norms, then one multiply by min(max_norm / (norm + 1e-6), 1)) without its
+    grouping of the tensors by device and dtype, twice per call; other cases go to torch's."""
+    parameters = list(parameters)
+    grads = [p.grad for p in parameters if p.grad is not None]
+    if args or kwargs or not grads or any(g.device.type != "cpu" or g.dtype != grads[0].dtype for g in grads):
+        return _torch_clip_grad_norm(parameters, max_norm, *args, **kwargs)
+    with torch.no_grad():
+        total = torch.linalg.vector_norm(torch.stack(torch._foreach_norm(grads, 2.0)), 2.0)
+        torch._foreach_mul_(grads, torch.clamp(max_norm / (total + 1e-6), max=1.0))
+    return total
+
+
+_torch_clip_grad_norm = torch.nn.utils.clip_grad_norm_
+
+
+class LeanRollouts(OnPolicyAlgorithm):
+    """PPO's and A2C's rollout and update with the lean policy, the same arithmetic in fewer calls: the rollout is
+    SB3 2.x's collect_rollouts for Discrete actions and CPU tensors (no action clipping, no state-dependent
+    exploration, no device moves; the policy's forward called directly, in inference mode), and the update is
+    SB3's train with `clip_grad_norm` in place of torch's, which SB3 calls once per minibatch. Every callback
+    sees what SB3's loop shows it."""
+
+    def collect_rollouts(
+        self, env: VecEnv, callback: BaseCallback, rollout_buffer: RolloutBuffer, n_rollout_steps: int
+    ) -> bool:
+        if not isinstance(self.policy, LeanCategoricalPolicy) or self.use_sde:
+            return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
+        assert self._last_obs is not None, "No previous observation was provided"
+        self.policy.set_training_mode(False)
+        n_steps = 0
+        rollout_buffer.reset()
+        callback.on_rollout_start()
+        while n_steps < n_rollout_steps:
+            with torch.inference_mode():
+                obs_tensor = torch.as_tensor(self._last_obs)
+                actions, values, log_probs = self.policy.forward(obs_tensor)
+            actions = clipped_actions = actions.numpy()
+            new_obs, rewards, dones, infos = env.step(clipped_actions)
+            self.num_timesteps += env.num_envs
+            callback.update_locals(locals())
+            if not callback.on_step():
+                return False
+            self._update_info_buffer(infos, dones)
+            n_steps += 1
+            actions = actions.reshape(-1, 1)
+            for idx, done in enumerate(dones):  # a truncated episode's last reward bootstraps its value (SB3 #633)
+                info = infos[idx]
+                if done and info.get("terminal_observation") is not None and info.get("TimeLimit.truncated", False):
+                    terminal_obs = self.policy.obs_to_tensor(info["terminal_observation"])[0]
+                    with torch.no_grad():
+                        terminal_value = self.policy.predict_values(terminal_obs)[0]  # type: ignore[arg-type]
+                    rewards[idx] += self.gamma * terminal_value
+            rollout_buffer.add(self._last_obs, actions, rewards, self._last_episode_starts, values, log_probs)  # type: ignore[arg-type]
+            self._last_obs = new_obs  # type: ignore[assignment]
+            self._last_episode_starts = dones
+        with torch.no_grad():
+            values = self.policy.predict_values(torch.as_tensor(new_obs))  # type: ignore[arg-type]
+        rollout_buffer.compute_returns_and_advantage(last_values=values, dones=dones)
+        callback.update_locals(locals())
+        callback.on_rollout_end()
+        return True
+
+    def train(self) -> None:
+        # SB3's train looks torch.nn.utils.clip_grad_norm_ up at each call; swapped for this update only
+        torch.nn.utils.clip_grad_norm_ = clip_grad_norm  # type: ignore[assignment]
+        try:
+            super().train()
+        finally:
+            torch.nn.utils.clip_grad_norm_ = _torch_clip_grad_norm
+
+
+class LeanPPO(LeanRollouts, PPO):
+    """stable_baselines3.PPO with LeanRollouts."""
+
+
+class LeanA2C(LeanRollouts, A2C):
+    """stable_baselines3.A2C with LeanRollouts."""
 
 
 def make_vec_env(make_env: Callable[[], gym.Env], n_envs: int) -> VecEnv:
@@ -178,6 +278,7 @@ def make_learner(
     policy = LeanCategoricalPolicy if lean else "MlpPolicy"  # the same arithmetic, faster (algorithms/lean_policy.py)
     if lean:
         hyperparameters.setdefault("rollout_buffer_class", CopyingRolloutBuffer)
+        cls = {"PPO": LeanPPO, "A2C": LeanA2C}[params.learner]
     model = cls(policy, env, seed=seed, device="cpu", verbose=0, **hyperparameters)
     if log is not None:
         model.set_logger(Logger(folder=None, output_formats=[Diagnostics(log)]))

@@ -169,14 +169,15 @@ def _parser() -> argparse.ArgumentParser:
     reproduce.add_argument(
         "--baseline",
         type=Path,
-        help="reruns of the same jobs by the stored code on this machine (`bench reproduce --into` in a checkout of "
-        "its commit): compare with those, not with the stored rows, which another CPU model rounds differently",
+        help="reruns of the same jobs on this machine by the stored code or code recorded as equivalent to it (`bench "
+        "reproduce --into` in a checkout of its commit): compare with those, not with the stored rows, which another "
+        "CPU model rounds differently",
     )
     reproduce.add_argument(
         "--accept",
         action="store_true",
-        help="record each algorithm whose reruns all matched: its stored code counts as this checkout's "
-        "(benchmark/equivalent_code.json)",
+        help="record each algorithm whose reruns all matched: the code they were compared with (the stored job's or "
+        "the baseline's) counts as this checkout's (benchmark/equivalent_code.json)",
     )
 
     data = sub.add_parser(
@@ -535,7 +536,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
     except reproduce.ReproduceError as error:
         Console(stderr=True, soft_wrap=True).print("[red]error:[/]", Text(str(error)))
         return 2
-    columns = ("job", "stored code", "this code", "rows", "diagnostics", "minutes")
+    columns = ("job", "compared code", "this code", "rows", "diagnostics", "minutes")
     compared = f"the baseline's ({args.baseline})" if args.baseline else "the stored job's"
     caption = f"rows, diagnostics: the rerun's against {compared}; minutes: that job's and the rerun's"
     table = compact_table(f"{args.results}: reruns in {args.into}", columns, columns[1:3] + columns[-1:], caption)

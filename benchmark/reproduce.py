@@ -6,7 +6,8 @@ but the wall time) and every training diagnostic. `accept` turns the matches int
 
 A seed gives the same floats only on one CPU model (torch picks its kernels by the instruction set), so a job stored
 on another machine cannot be repeated bit for bit here, by any code. Then the comparison is with a `baseline`:
-reruns of the same jobs by the stored code on this machine (`bench reproduce --into` in a checkout of its commit).
+reruns of the same jobs on this machine (`bench reproduce --into` in a checkout of another commit) by the stored code,
+or by code recorded as equivalent to it; a match then makes the baseline's code equivalent to this checkout's.
 """
 
 from __future__ import annotations
@@ -18,7 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 import pandas as pd
 
-from benchmark import registry
+from benchmark import equivalence, registry
 from benchmark.harness import run_job
 from benchmark.provenance import code_fingerprint, git_state, machine
 from benchmark.spec import Job
@@ -37,11 +38,11 @@ class Reproduction:
     job_id: str
     label: str
     algorithm: str  # the registered algorithm (the plugin) whose code made it
-    stored: str | None  # the code fingerprint that made the stored job
+    stored: str | None  # the code fingerprint that made what it was compared with: the stored job or the baseline
     current: str  # this checkout's
     rows: bool  # every compared row bit-identical
     diagnostics: bool  # every diagnostic bit-identical
-    against: str  # what it was compared with: the stored rows, or reruns of the stored code here
+    against: str  # what it was compared with: the stored rows, or reruns here by the stored (or equivalent) code
     minutes: tuple[float, float]  # training and evaluation time there and of the rerun (machines, loads may differ)
 
     @property
@@ -114,10 +115,11 @@ def reproduce(
             raise ReproduceError(
                 f"{baseline.root}: job {job_id} was rerun on another CPU ({_cpu(base.loc[job_id])}, not {machine()})"
             )
-        if base.at[job_id, "code"] != records.at[job_id, "code"]:
+        if records.at[job_id, "code"] not in equivalence.accepted(base.at[job_id, "code"]):
             raise ReproduceError(
                 f"{baseline.root if baseline else reference.root}: job {job_id} was rerun by code "
-                f"{base.at[job_id, 'code']}, not by the stored job's {records.at[job_id, 'code']}"
+                f"{base.at[job_id, 'code']}, neither the stored job's {records.at[job_id, 'code']} nor recorded as "
+                "equivalent to it"
             )
         algorithm = _registered(records.at[job_id, "spec"])
         if algorithm not in current:
@@ -150,7 +152,7 @@ def reproduce(
                 job_id,
                 record["label"],
                 algorithm,
-                record["code"],
+                base.at[job_id, "code"],
                 current[algorithm],
                 rows,
                 diagnostics,
@@ -169,7 +171,7 @@ def _registered(spec: str) -> str:
 
 def _baseline_made_by(rerun: pd.Series) -> str:
     commit = f"commit {_commit(rerun['commit'][:12], rerun['dirty'])}" if rerun["commit"] else "no commit"
-    return f"reruns of the stored code here ({commit}, CPU {_cpu(rerun)})"
+    return f"reruns here by code {rerun['code']} ({commit}, CPU {_cpu(rerun)})"
 
 
 def _commit(commit: str, dirty: bool) -> str:

@@ -1,5 +1,5 @@
-"""The lean Categorical policy is SB3's ActorCriticPolicy, bit for bit: the same seed gives the same weights after
-training, the same sampled and deterministic actions, values and log-probabilities."""
+"""The lean Categorical policy, its Adam and the lean PPO and A2C are SB3's, bit for bit: the same seed gives the
+same weights after training, the same sampled and deterministic actions, values and log-probabilities."""
 
 from __future__ import annotations
 
@@ -8,41 +8,56 @@ from typing import Any
 import numpy as np
 import pytest
 import torch
-from stable_baselines3 import PPO
+from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.vec_env import DummyVecEnv
+from torch import nn
 
-from algorithms.lean_policy import LeanCategoricalPolicy, _sample
-from algorithms.sb3 import CopyingDummyVecEnv, LearnerParams, make_learner
+from algorithms.lean_policy import LeanAdam, LeanCategoricalPolicy, _sample
+from algorithms.sb3 import CopyingDummyVecEnv, LeanA2C, LeanPPO, LearnerParams, clip_grad_norm, make_learner
 from benchmark.domains import get_domain
 from tests.conftest import ChainWalk
 
-# lunar-lander with the paper's shared 256-256 layers, acrobot with SB3 2.x's separate 64-64 networks.
-CASES = {
-    "lunar-lander": {"shared_layers": [256, 256], "hyperparameters": {"learning_rate": 1.0e-4}},
-    "acrobot": {"hyperparameters": {"gae_lambda": 0.94, "n_epochs": 4}},
+# lunar-lander with the paper's shared 256-256 layers and a falling learning rate, acrobot with SB3 2.x's separate
+# 64-64 networks, and A2C (RMSprop, an update every 32 steps). Every run ends two episodes at the horizon, whose
+# last rewards bootstrap the value (truncation).
+CASES: dict[str, tuple[str, dict[str, Any]]] = {
+    "lunar-lander": (
+        "lunar-lander",
+        {"shared_layers": [256, 256], "hyperparameters": {"learning_rate": lambda left: 1.0e-4 * left}},
+    ),
+    "acrobot": ("acrobot", {"hyperparameters": {"gae_lambda": 0.94, "n_epochs": 4}}),
+    "acrobot-a2c": ("acrobot", {"learner": "A2C", "hyperparameters": {"n_steps": 32}}),
 }
 
 
-def trained(domain: str, policy: Any, steps: int = 512) -> PPO:
-    """PPO (two 256-step rollouts, minibatches of 64) built as make_learner builds it, with `policy` swapped in."""
+def trained(case: str, lean: bool, steps: int = 1024) -> PPO | A2C:
+    """The learner make_learner builds (PPO: 256-step rollouts, minibatches of 64), trained for `steps`; not lean:
+    the same learner built from SB3's own classes, policy, Adam, rollout buffer and vec env."""
     torch.manual_seed(0)
-    params = LearnerParams(**CASES[domain])
-    params = params.model_copy(update={"hyperparameters": {**params.hyperparameters, "n_steps": 256}})
-    env = DummyVecEnv([get_domain(domain).make])
-    model = make_learner(params, env, seed=0)
-    if policy is not type(model.policy):  # rebuild the same learner with the other policy class
+    domain, settings = CASES[case]
+    params = LearnerParams(**settings)
+    if params.learner == "PPO":
+        params = params.model_copy(update={"hyperparameters": {**params.hyperparameters, "n_steps": 256}})
+    make = get_domain(domain).make
+    model = make_learner(params, (CopyingDummyVecEnv if lean else DummyVecEnv)([make]), seed=0)
+    if not lean:  # rebuild the same learner with SB3's parts
         kwargs = {"policy_kwargs": model.policy_kwargs, **params.hyperparameters}
-        model = PPO(policy, env, seed=0, device="cpu", **kwargs)
+        model = {"PPO": PPO, "A2C": A2C}[params.learner]("MlpPolicy", model.env, seed=0, device="cpu", **kwargs)
     model.learn(steps)
     return model
 
 
-@pytest.mark.parametrize("domain", CASES)
-def test_training_with_the_lean_policy_gives_sb3s_weights_bit_for_bit(domain: str) -> None:
-    sb3, lean = trained(domain, "MlpPolicy"), trained(domain, LeanCategoricalPolicy)
-    assert isinstance(lean.policy, LeanCategoricalPolicy) and not isinstance(sb3.policy, LeanCategoricalPolicy)
+@pytest.mark.parametrize("case", CASES)
+def test_training_with_the_lean_parts_gives_sb3s_weights_bit_for_bit(case: str) -> None:
+    sb3, lean = trained(case, lean=False), trained(case, lean=True)
+    assert isinstance(lean, LeanPPO | LeanA2C) and isinstance(lean.policy, LeanCategoricalPolicy)
+    assert not isinstance(sb3, LeanPPO | LeanA2C) and not isinstance(sb3.policy, LeanCategoricalPolicy)
+    assert torch.nn.utils.clip_grad_norm_ is not clip_grad_norm  # torch's own again after each update
     for (name, a), (_, b) in zip(sb3.policy.state_dict().items(), lean.policy.state_dict().items(), strict=True):
         assert torch.equal(a, b), name
+    for a, b in zip(sb3.policy.optimizer.state.values(), lean.policy.optimizer.state.values(), strict=True):
+        assert a.keys() == b.keys() and all(torch.equal(a[key], b[key]) for key in a)
+    domain = CASES[case][0]
 
     obs = torch.as_tensor(np.stack([get_domain(domain).make().reset(seed=s)[0] for s in range(16)]))
     with torch.no_grad():
@@ -58,6 +73,42 @@ def test_training_with_the_lean_policy_gives_sb3s_weights_bit_for_bit(domain: st
             sb3.policy.evaluate_actions(obs, actions), lean.policy.evaluate_actions(obs, actions), strict=True
         ):
             assert torch.equal(a, b)
+
+
+def test_lean_adam_steps_as_torchs_adam_with_a_changing_learning_rate_and_a_parameter_without_gradient() -> None:
+    def net() -> list[nn.Parameter]:
+        torch.manual_seed(0)
+        return list(nn.Sequential(nn.Linear(5, 16), nn.Tanh(), nn.Linear(16, 3)).parameters())
+
+    expected, got = net(), net()
+    adam, lean = torch.optim.Adam(expected, eps=1e-5), LeanAdam(got, eps=1e-5)
+    generator = torch.Generator().manual_seed(1)
+    for step in range(12):
+        for a, b in zip(expected, got, strict=True):
+            a.grad = torch.randn(a.shape, generator=generator)
+            b.grad = a.grad.clone()
+        if step % 5 == 4:
+            expected[-1].grad = got[-1].grad = None
+        for optimizer in (adam, lean):
+            optimizer.param_groups[0]["lr"] = 1e-3 / (1 + step)
+            optimizer.step()
+        assert all(torch.equal(a, b) for a, b in zip(expected, got, strict=True))
+    for a, b in zip(adam.state.values(), lean.state.values(), strict=True):
+        assert all(torch.equal(a[key], b[key]) for key in ("step", "exp_avg", "exp_avg_sq"))
+
+
+@pytest.mark.parametrize("scale", [1e-4, 1.0, 1e3])  # below max_norm (no clipping) and above it
+def test_clip_grad_norm_returns_torchs_norm_and_gradients_bit_for_bit(scale: float) -> None:
+    generator = torch.Generator().manual_seed(0)
+    shapes = [(256, 18), (256,), (20, 256), (20,), (1, 256), (1,)]
+    expected = [nn.Parameter(torch.zeros(shape)) for shape in shapes]
+    got = [nn.Parameter(torch.zeros(shape)) for shape in shapes]
+    for a, b in zip(expected[:-1], got[:-1], strict=True):  # the last has no gradient
+        a.grad = scale * torch.randn(a.shape, generator=generator)
+        b.grad = a.grad.clone()
+    assert torch.equal(torch.nn.utils.clip_grad_norm_(expected, 0.5), clip_grad_norm(got, 0.5))
+    assert all(torch.equal(a.grad, b.grad) for a, b in zip(expected[:-1], got[:-1], strict=True))
+    assert got[-1].grad is None
 
 
 def test_the_lean_sample_draws_torch_multinomials_actions_and_leaves_the_generator_where_it_does() -> None:

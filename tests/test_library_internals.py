@@ -3,7 +3,10 @@ one of these, this test names it, instead of a job failing deep inside training.
 
 from __future__ import annotations
 
+import ast
+import hashlib
 import inspect
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -65,3 +68,32 @@ def test_imitation_density_scores_the_state_it_is_given() -> None:
 
     assert DensityType.STATE_DENSITY in DensityType  # algorithms/density.py scores the pair reached
     assert "kernel_bandwidth" in inspect.signature(DensityAlgorithm.__init__).parameters
+
+
+def _digest(function: object) -> str:
+    """The function's syntax tree, without comments and formatting."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(function)))  # type: ignore[arg-type]
+    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()[:16]
+
+
+def test_the_code_the_lean_learners_mirror_is_the_version_they_mirror() -> None:
+    """algorithms/sb3.py's LeanRollouts repeats SB3 2.9's rollout loop and torch 2.13's gradient clipping, and
+    LeanAdam calls torch's multi-tensor Adam: a changed original must be mirrored again (tests/test_lean_policy.py
+    then shows whether the floats still agree)."""
+    import torch
+    from stable_baselines3.common.on_policy_algorithm import OnPolicyAlgorithm
+    from torch.nn.utils import clip_grad as clipping
+    from torch.optim import adam
+
+    mirrored = {
+        "SB3's OnPolicyAlgorithm.collect_rollouts": (OnPolicyAlgorithm.collect_rollouts, "6b41963794d71e03"),
+        "torch's clip_grad_norm_": (clipping.clip_grad_norm_, "d4a3bdf0c6559cb1"),
+        "torch's _get_total_norm": (clipping._get_total_norm, "1aa42f1c80fa4663"),
+        "torch's _clip_grads_with_norm_": (clipping._clip_grads_with_norm_, "b7aa1915cd3c293e"),
+    }
+    for name, (function, digest) in mirrored.items():
+        assert _digest(function) == digest, f"{name} changed: mirror it again in algorithms/sb3.py"
+    expected = "params grads exp_avgs exp_avg_sqs max_exp_avg_sqs state_steps grad_scale found_inf amsgrad has_complex"
+    expected += " beta1 beta2 lr weight_decay eps maximize capturable differentiable decoupled_weight_decay"
+    assert list(inspect.signature(adam._multi_tensor_adam).parameters) == expected.split(), "torch's Adam changed"
+    assert torch.nn.utils.clip_grad_norm_ is clipping.clip_grad_norm_

@@ -193,12 +193,23 @@ def test_a_job_stored_on_another_machine_is_compared_with_the_stored_codes_rerun
     assert main(["reproduce", str(results), "--into", str(reruns), "--accept"]) == 1 and equivalence.records() == []
     assert main(["reproduce", str(results), "--into", str(reruns), "--baseline", str(baseline), "--accept"]) == 0
     [record] = equivalence.records()
-    assert record["against"].startswith("reruns of the stored code here (commit ")
+    stored_code, rerun_code = (Store(s).records().at[0, "code"] for s in (results, reruns))
+    assert (record["stored"], record["current"]) == (stored_code, rerun_code)
+    assert record["against"].startswith(f"reruns here by code {stored_code} (commit ")
     assert record["against"].endswith(f"CPU {provenance.machine()})")
     assert record["machine"] == provenance.machine() and Store(results).stale_ids() == set()
+
+    # code changed again: compared with the reruns of the code recorded as equivalent, it is equivalent to that code
+    edit_plugin(plugin, PLUGIN.replace("np.full(len(observations), ACTION)", f"{same} + 0"))
+    fingerprint()
+    assert main(["reproduce", str(results), "--into", str(tmp_path / "w"), "--baseline", str(reruns), "--accept"]) == 0
+    newest = equivalence.records()[-1]
+    assert (newest["stored"], newest["current"]) == (rerun_code, Store(tmp_path / "w").records().at[0, "code"])
+    assert Store(results).stale_ids() == set()  # through the chain of records
+    equivalence.RECORD.write_text('{"records": []}')
     capsys.readouterr()
     assert main(["reproduce", str(results), "--into", str(tmp_path / "c"), "--baseline", str(reruns)]) == 2
-    assert f"{reruns}: job {job_id} was rerun by code" in capsys.readouterr().err  # not by the stored code
+    assert f"{reruns}: job {job_id} was rerun by code {rerun_code}, neither the stored job's" in capsys.readouterr().err
     monkeypatch.setattr(reproduce, "machine", lambda: "another CPU")
     assert main(["reproduce", str(results), "--into", str(tmp_path / "c"), "--baseline", str(baseline)]) == 2
     assert f"{baseline}: job {job_id} was rerun on another CPU" in capsys.readouterr().err

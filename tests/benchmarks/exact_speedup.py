@@ -1,6 +1,7 @@
 """The exact speed-up, paired in one process: a shortened paper-suite job (tests/benchmarks/test_throughput.py's)
-trained with this checkout's SB3 glue and with SB3's own parts swapped back in (ActorCriticPolicy and its Adam,
-RolloutBuffer, DummyVecEnv, nn.Module calls), in alternating rounds, so that the machine's drift hits both alike.
+trained with this checkout's SB3 glue and with SB3's own parts swapped back in (PPO's own rollout and update,
+ActorCriticPolicy and its Adam, RolloutBuffer, DummyVecEnv, nn.Module calls), in alternating rounds, so that the
+machine's drift hits both alike.
 
     OMP_NUM_THREADS=1 python -m tests.benchmarks.exact_speedup half-cheetah-discrete rl [--rounds 5]
 
@@ -18,6 +19,7 @@ from collections.abc import Iterator
 from unittest import mock
 
 import pandas as pd
+from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import DummyVecEnv
@@ -30,9 +32,11 @@ from tests.benchmarks.test_throughput import BUDGETS, shortened_job
 
 @contextlib.contextmanager
 def sb3_as_released() -> Iterator[None]:
-    """algorithms.sb3 as it was before the lean policy: SB3's policy (and its Adam), rollout buffer and vec env,
-    layers called as modules."""
+    """algorithms.sb3 as it was before the lean policy: SB3's algorithms, policy (and its Adam), rollout buffer and
+    vec env, layers called as modules."""
     with (
+        mock.patch("algorithms.sb3.LeanPPO", PPO),
+        mock.patch("algorithms.sb3.LeanA2C", A2C),
         mock.patch("algorithms.sb3.LeanCategoricalPolicy", ActorCriticPolicy),
         mock.patch("algorithms.sb3.CopyingRolloutBuffer", RolloutBuffer),
         mock.patch("algorithms.sb3.CopyingDummyVecEnv", DummyVecEnv),
