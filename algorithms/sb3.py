@@ -148,7 +148,8 @@ class CopyingRolloutBuffer(RolloutBuffer):
 def clip_grad_norm(parameters: Iterable[torch.Tensor], max_norm: float, *args: Any, **kwargs: Any) -> torch.Tensor:
     """torch.nn.utils.clip_grad_norm_ (2-norm, foreach) for gradients on the CPU, with the same kernels in the same
     order (the norm of the gradients' norms, then one multiply by min(max_norm / (norm + 1e-6), 1)) without its
-    grouping of the tensors by device and dtype, twice per call; other cases go to torch's."""
+    grouping of the tensors by device and dtype, twice per call; other cases go to torch's. `parameters` is an
+    iterable of tensors, as SB3's train passes them (not one tensor)."""
     parameters = list(parameters)
     grads = [p.grad for p in parameters if p.grad is not None]
     if args or kwargs or not grads or any(g.device.type != "cpu" or g.dtype != grads[0].dtype for g in grads):
@@ -166,8 +167,8 @@ class LeanRollouts(OnPolicyAlgorithm):
     """PPO's and A2C's rollout and update with the lean policy, the same arithmetic in fewer calls: the rollout is
     SB3 2.x's collect_rollouts for Discrete actions and CPU tensors (no action clipping, no state-dependent
     exploration, no device moves; the policy's forward called directly, in inference mode), and the update is
-    SB3's train with `clip_grad_norm` in place of torch's, which SB3 calls once per minibatch. Every callback
-    sees what SB3's loop shows it."""
+    SB3's train with `clip_grad_norm` in place of torch's, which SB3 calls once per minibatch. Callbacks see the
+    local names SB3's loop shows them."""
 
     def collect_rollouts(
         self, env: VecEnv, callback: BaseCallback, rollout_buffer: RolloutBuffer, n_rollout_steps: int
