@@ -168,7 +168,7 @@ def test_reproduce_refuses_a_job_it_cannot_repeat(tmp_path: Path, capsys: pytest
     assert f"{tmp_path / 'out'}: no stored job 0123456789abcdef" in capsys.readouterr().err
 
 
-def test_a_job_stored_on_another_machine_is_compared_with_the_stored_codes_rerun_here(
+def test_a_job_stored_on_another_machine_is_compared_with_reruns_here_by_the_stored_or_equivalent_code(
     plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
     monkeypatch.setattr(equivalence, "RECORD", tmp_path / "equivalent_code.json")
