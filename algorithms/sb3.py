@@ -173,6 +173,16 @@ class LeanRollouts(OnPolicyAlgorithm):
     def collect_rollouts(
         self, env: VecEnv, callback: BaseCallback, rollout_buffer: RolloutBuffer, n_rollout_steps: int
     ) -> bool:
+        """OnPolicyAlgorithm.collect_rollouts: fill the rollout buffer with the policy's steps.
+
+        Args:
+            env: the training envs.
+            callback: called at each step and at the rollout's start and end.
+            rollout_buffer: the buffer to fill (reset first).
+            n_rollout_steps: steps per env.
+
+        Returns:
+            False if a callback stopped the rollout, else True."""
         if not isinstance(self.policy, LeanCategoricalPolicy) or self.use_sde:
             return super().collect_rollouts(env, callback, rollout_buffer, n_rollout_steps)
         assert self._last_obs is not None, "No previous observation was provided"
