@@ -56,6 +56,7 @@ class Report:
     failed: list[dict[str, str]]
     missing: list[str]  # missing_jobs: which seeds of which task and algorithms have not run
     few_seeds: list[str]
+    seed_counts: str  # how many seeds which algorithms have, where that differs between them
     stale: list[str]  # labels of jobs made by other code than this checkout's
     sweeps: list[dict[str, Any]]  # statistics.sweeps: tasks that differ in one demonstration setting only
     areas: pd.DataFrame  # algorithm x sweep: the area under its final IQM against the sweep's values
@@ -154,7 +155,7 @@ def build(
     efficiency = statistics.steps_to_threshold(curves).pivot(index="task", columns="algorithm", values="first step")
     efficiency = efficiency.reindex([task for task in tasks if task in efficiency.index])
 
-    few_seeds = fewer_seeds(final)
+    few_seeds = fewer_seeds(final, planned)
     sweeps = statistics.sweeps(task_settings(rows, records, planned))
     areas = sweep_areas(final, sweeps)
     done, code = store.done_ids(), store.code_status()
@@ -185,6 +186,7 @@ def build(
         failed=[] if len(failed) == 0 else failed[["label", "error"]].sort_values("label").to_dict("records"),
         missing=missing_jobs({job_id: job for job_id, job in planned.items() if job_id not in settled}, planned),
         few_seeds=few_seeds,
+        seed_counts=seed_counts(final),
         stale=sorted(planned[job_id]["label"] for job_id in stale) + joined.stale,
         sweeps=sweeps,
         areas=areas,
@@ -223,17 +225,42 @@ def missing_jobs(missing: dict[str, Any], planned: dict[str, Any]) -> list[str]:
     return lines
 
 
-def fewer_seeds(final: pd.DataFrame) -> list[str]:
-    """One line per algorithm with fewer seeds on a task than the task's best-served algorithm has.
+def fewer_seeds(final: pd.DataFrame, planned: dict[str, Any]) -> list[str]:
+    """One line per algorithm with fewer seeds on a task than the task's best-served algorithm has, unless it has
+    all the seeds its suite planned for it (a suite may give its costly baselines fewer seeds by design: that is
+    `seed_counts`' note, not an incomplete result).
 
-    final: one row per (task, algorithm), with columns task, algorithm and seeds (how many runs it has).
-    """
+    Args:
+        final: one row per (task, algorithm), with columns task, algorithm and seeds (how many runs it has).
+        planned: the suite's plan entries (label, task, algorithm, seed) by job id; empty when it has none.
+
+    Returns:
+        The lines, in `final`'s order."""
+    wanted = Counter((job["task"], job["algorithm"]) for job in planned.values())
     most = final.groupby("task")["seeds"].transform("max")
     return [
         f"{r['algorithm']} on {r['task']}: {plural(r['seeds'], 'seed')}, others {m}"
         for r, m in zip(final.to_dict("records"), most, strict=True)
-        if r["seeds"] < m
+        if r["seeds"] < min(m, wanted.get((r["task"], r["algorithm"]), m))
     ]
+
+
+def seed_counts(final: pd.DataFrame) -> str:
+    """How many seeds the algorithms have, where that differs between them, from the most seeds to the fewest:
+    "5 for cbirl, random; 3 for gail*" ("3-5" for an algorithm whose count differs between tasks); "" when all
+    agree.
+
+    final: one row per (task, algorithm), with columns algorithm, privileged and seeds.
+    """
+    names = final["algorithm"] + np.where(final["privileged"].astype(bool), "*", "")  # as the tables mark them
+    per_algorithm = final.groupby(names)["seeds"].agg(["min", "max"])
+    labels = {name: str(lo) if lo == hi else f"{lo}-{hi}" for name, (lo, hi) in per_algorithm.iterrows()}
+    if len(set(labels.values())) == 1:
+        return ""
+    groups: dict[str, list[str]] = {}
+    for name in sorted(labels, key=lambda name: (-per_algorithm.at[name, "max"], name)):
+        groups.setdefault(labels[name], []).append(name)
+    return "; ".join(f"{count} for {', '.join(names)}" for count, names in groups.items())
 
 
 def plural(count: int, noun: str) -> str:

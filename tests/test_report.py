@@ -289,7 +289,21 @@ def test_fewer_seeds_names_each_short_algorithm_with_its_count() -> None:
             "seeds": [5, 1, 3, 2, 2],
         }
     )
-    assert report.fewer_seeds(final) == ["gail on hc: 1 seed, others 5", "bco on hc: 3 seeds, others 5"]
+    assert report.fewer_seeds(final, {}) == ["gail on hc: 1 seed, others 5", "bco on hc: 3 seeds, others 5"]
+
+
+def test_fewer_seeds_than_others_by_the_suites_plan_are_not_an_incomplete_result() -> None:
+    # The suite planned 5 seeds of cbirl and 3 of bco and gail on hc; gail has run only 1 of its 3.
+    final = pd.DataFrame(
+        {"task": ["hc"] * 3, "algorithm": ["cbirl", "gail", "bco"], "seeds": [5, 1, 3], "privileged": [0, 1, 0]}
+    )
+    plan = {"cbirl": range(5), "gail": range(3), "bco": range(3)}
+    planned = {f"{a}{s}": {"task": "hc", "algorithm": a, "seed": s} for a, seeds in plan.items() for s in seeds}
+    assert report.fewer_seeds(final, planned) == ["gail on hc: 1 seed, others 5"]
+    assert report.seed_counts(final) == "5 for cbirl; 3 for bco; 1 for gail*"
+    two_tasks = pd.concat([final, final.assign(task="mc", seeds=[5, 3, 3])])
+    assert report.seed_counts(two_tasks) == "5 for cbirl; 3 for bco; 1-3 for gail*"
+    assert report.seed_counts(final.assign(seeds=3)) == ""
 
 
 def test_a_resumed_jobs_cost_counts_the_seconds_before_its_checkpoint() -> None:
