@@ -292,7 +292,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     results = args.results or Path("results") / suite.name
     selection = args.domain or args.algorithm or args.seeds
     only = suite.select(args.domain, args.algorithm, args.seeds) if selection else None
-    if not confirmed(only if only is not None else list(suite.jobs), results, args.yes):
+    if not confirmed(only if only is not None else list(suite.jobs), results, args.yes, args.reuse_stale):
         return 1
     summary = run_suite(
         suite,
@@ -321,16 +321,29 @@ def cmd_run(args: argparse.Namespace) -> int:
 CONFIRM_ABOVE = 200  # jobs to run, above which bench run asks first
 
 
-def confirmed(jobs: list[spec.Job], results: Path, yes: bool) -> bool:
-    """True when fewer than CONFIRM_ABOVE jobs are left to run, --yes was given, or the user says so at a prompt;
-    without a terminal to ask at, a large grid is refused with a message."""
+def confirmed(jobs: list[spec.Job], results: Path, yes: bool, reuse_stale: bool = False) -> bool:
+    """True when fewer than CONFIRM_ABOVE jobs are left to run (stale ones count, unless reused), --yes was given,
+    or the user says so at a prompt; without a terminal to ask at, a large grid is refused with a message.
+
+    Args:
+        jobs: the jobs the run would do, done or not.
+        results: the results folder.
+        yes: --yes.
+        reuse_stale: --reuse-stale: stale jobs are kept, not rerun.
+
+    Returns:
+        Whether to run."""
     from benchmark.store import Store
 
-    done = Store(results).done_ids() if results.is_dir() else set()
-    todo = [job for job in jobs if job.id not in done]
+    store = Store(results)
+    done = store.done_ids() if results.is_dir() else set()
+    stale = set() if reuse_stale or not done else store.stale_ids()
+    todo = [job for job in jobs if job.id not in done - stale]
     if len(todo) <= CONFIRM_ABOVE or yes:
         return True
-    what = f"{len(todo)} jobs to run; {cost.summary(todo)}"
+    reruns = sum(job.id in stale for job in todo)
+    what = f"{len(todo)} jobs to run" + (f" ({reruns} stale ones rerun; --reuse-stale keeps them)" if reruns else "")
+    what += f"; {cost.summary(todo)}"
     if not sys.stdin.isatty():
         Console(stderr=True, soft_wrap=True).print(f"[yellow]{what}[/]: rerun with --yes to run them")
         return False

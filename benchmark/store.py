@@ -6,6 +6,8 @@
     results/<suite>/_diagnostics/<job id>.parquet   what the algorithm logged while training (step, name, value)
     results/<suite>/_superseded/                    rows, records and diagnostics of jobs no longer in the suite (a
                                                     changed spec), kept, not read
+    results/<suite>/_replaced/<code>/               the same of a done job that a rerun by other code replaced, by
+                                                    the code fingerprint that made them, kept, not read
 
 `pandas.read_parquet("results/<suite>")` reads every row of the suite in one call (pyarrow skips names that start
 with "_" or "."), and `pandas.read_parquet("results/<suite>/_jobs")` the job table. A job counts as done only once
@@ -126,8 +128,13 @@ class Store:
         return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
 
     def write(self, outcome: JobOutcome, privileged: bool) -> None:
-        """Store a finished job: its rows and diagnostics (if done), then its record."""
+        """Store a finished job: its rows and diagnostics (if done), then its record. A done result already stored
+        for it (a stale job's, rerun) is first moved to _replaced/, so that a rerun that fails loses nothing."""
         job, spec = outcome.job, outcome.job.spec
+        if self.record_path(job.id).is_file() and self.rows_path(job.id).is_file():
+            stored = pd.read_parquet(self.record_path(job.id), columns=["status", "code"]).iloc[0]
+            if stored["status"] == "done":
+                self._move_aside(job.id, Path("_replaced") / str(stored["code"]))
         provenance = {
             "spec": json.dumps(spec, sort_keys=True),
             "versions": json.dumps(package_versions()),
@@ -291,10 +298,15 @@ class Store:
         stored = {path.stem for folder in (self.root, self.jobs_dir) for path in folder.glob("*.parquet")}
         moved = sorted(stored - current_ids)
         for job_id in moved:
-            # the rows last: a crash part way leaves them here, and the next run moves the rest
-            for source in (self.record_path(job_id), self.diagnostics_path(job_id), self.rows_path(job_id)):
-                if source.exists():
-                    target = self.root / "_superseded" / source.relative_to(self.root)
-                    target.parent.mkdir(parents=True, exist_ok=True)
-                    os.replace(source, target)
+            self._move_aside(job_id, Path("_superseded"))
         return moved
+
+    def _move_aside(self, job_id: str, folder: Path) -> None:
+        """Move a job's record, diagnostics and rows into `folder` (relative to the results, the same layout)."""
+        # the record first and the rows last: a crash part way leaves a job that is not done, whose rerun moves
+        # the rest (the rows of a job that is not done are never read)
+        for source in (self.record_path(job_id), self.diagnostics_path(job_id), self.rows_path(job_id)):
+            if source.exists():
+                target = self.root / folder / source.relative_to(self.root)
+                target.parent.mkdir(parents=True, exist_ok=True)
+                os.replace(source, target)

@@ -123,6 +123,32 @@ def test_stale_results_rerun_by_default_and_are_reported_when_reused(
     assert rows.loc[rows["algorithm"] == "test-stale", "return"].max() > -200  # the new code's result
 
 
+def test_a_stale_jobs_rerun_keeps_the_result_it_replaces_even_when_it_fails(
+    plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import benchmark.cli
+
+    (tmp_path / "suite.yaml").write_text(SUITE)
+    results = tmp_path / "out"
+    fingerprint()
+    run_suite(load_suite(tmp_path / "suite.yaml"), results, executor="serial", console=quiet())
+    job_id = next(job_id for job_id, job in Store(results).planned().items() if job["algorithm"] == "test-stale")
+    old_code = Store(results).codes()[job_id]
+    edit_plugin(plugin, PLUGIN.replace("pass  # nothing to learn", "raise RuntimeError('planted')"))
+    fingerprint()
+    monkeypatch.setattr(benchmark.cli, "CONFIRM_ABOVE", 0)  # stdin is no terminal here: a run to confirm is refused
+    command = ["run", str(tmp_path / "suite.yaml"), "--results", str(results), "--no-report"]
+    assert main(command) == 1
+    assert "1 jobs to run (1 stale ones rerun; --reuse-stale keeps them)" in capsys.readouterr().err
+    assert main([*command, "--reuse-stale"]) == 0  # nothing to run: nothing to confirm
+    assert main([*command, "--yes"]) == 1  # the rerun fails
+    store = Store(results)
+    assert job_id not in store.done_ids() and set(store.rows()["algorithm"]) == {"random"}
+    kept = results / "_replaced" / str(old_code)
+    assert pq.read_table(kept / f"{job_id}.parquet")["return"].to_pylist() == [-200.0]  # the replaced result
+    assert (kept / "_jobs" / f"{job_id}.parquet").is_file() and (kept / "_diagnostics" / f"{job_id}.parquet").is_file()
+
+
 def test_a_change_that_reproduces_every_row_can_be_accepted_and_one_that_does_not_cannot(
     plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
 ) -> None:
