@@ -40,10 +40,13 @@ def package_versions() -> dict[str, str]:
     return versions
 
 
+REPOSITORY = Path(__file__).resolve().parent.parent  # the checkout that holds this package
+
+
 @cache
-def git_state() -> dict[str, str | bool | None]:
-    """The commit of the checkout that holds this package, and whether tracked files differ from it."""
-    root = Path(__file__).resolve().parent.parent
+def git_state(root: Path = REPOSITORY, ignoring: tuple[str, ...] = ()) -> dict[str, str | bool | None]:
+    """The commit of the checkout at `root`, and whether tracked files other than those `ignoring` names (paths
+    relative to it) differ from it."""
 
     def git(*args: str) -> str | None:
         try:
@@ -53,7 +56,7 @@ def git_state() -> dict[str, str | bool | None]:
         return done.stdout.strip() if done.returncode == 0 else None
 
     commit = git("rev-parse", "HEAD")
-    dirty = git("status", "--porcelain", "--untracked-files=no")
+    dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", *[f":(exclude){path}" for path in ignoring])
     return {"commit": commit, "dirty": bool(dirty) if commit else None}
 
 

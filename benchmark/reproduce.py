@@ -15,13 +15,14 @@ from __future__ import annotations
 import datetime
 import json
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
 from benchmark import equivalence, registry
 from benchmark.harness import run_job
-from benchmark.provenance import code_fingerprint, git_state, machine
+from benchmark.provenance import REPOSITORY, code_fingerprint, git_state, machine
 from benchmark.spec import Job
 from benchmark.store import Store
 
@@ -174,6 +175,12 @@ def _baseline_made_by(rerun: pd.Series) -> str:
     return f"reruns here by code {rerun['code']} ({commit}, CPU {_cpu(rerun)})"
 
 
+def _shown(path: Path) -> str:
+    """A path as the records name it: relative to the repository when inside it (records are committed)."""
+    resolved = path.resolve()
+    return str(resolved.relative_to(REPOSITORY)) if resolved.is_relative_to(REPOSITORY) else str(path)
+
+
 def _commit(commit: str, dirty: bool) -> str:
     return commit + (" (dirty)" if dirty else "")
 
@@ -193,11 +200,13 @@ def equivalences(reference: Store, results: list[Reproduction]) -> list[dict[str
     code is not this checkout's; none for an algorithm with any mismatch. Each says what the reruns were compared
     with and on which machine they ran."""
     failed = {r.algorithm for r in results if not r.identical}
-    commit = git_state()
+    record = equivalence.RECORD
+    commit = git_state(ignoring=(_shown(record),) if record.is_relative_to(REPOSITORY) else ())  # not code
     groups: dict[tuple[str, str, str, str], list[str]] = {}
     for r in results:
         if r.algorithm not in failed and r.stored is not None and r.stored != r.current:
-            groups.setdefault((r.algorithm, r.stored, r.current, r.against), []).append(f"{reference.root}/{r.job_id}")
+            key = (r.algorithm, r.stored, r.current, r.against)
+            groups.setdefault(key, []).append(_shown(reference.root / r.job_id))
     return [
         {
             "algorithm": algorithm,

@@ -239,3 +239,24 @@ def test_a_job_stored_on_another_machine_is_compared_with_reruns_here_by_the_sto
     monkeypatch.setattr(reproduce, "machine", lambda: "another CPU")
     assert main(["reproduce", str(results), "--into", str(tmp_path / "c"), "--baseline", str(baseline)]) == 2
     assert f"{baseline}: job {job_id} was rerun on another CPU" in capsys.readouterr().err
+
+
+def test_the_commit_is_dirty_for_changed_code_but_not_for_files_it_is_told_to_ignore(tmp_path: Path) -> None:
+    import subprocess
+
+    def git(*args: str) -> None:
+        subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path, check=True)
+
+    for name in ("code.py", "record.json"):
+        (tmp_path / name).write_text("1\n")
+    git("init", "-q")
+    git("add", ".")
+    git("commit", "-qm", "first")
+    (tmp_path / "record.json").write_text("2\n")  # as bench reproduce --accept leaves it between batches
+    assert provenance.git_state(tmp_path, ("record.json",))["dirty"] is False
+    assert provenance.git_state(tmp_path)["dirty"] is True
+    (tmp_path / "code.py").write_text("2\n")
+    provenance.git_state.cache_clear()  # as a new process would see it
+    assert provenance.git_state(tmp_path, ("record.json",))["dirty"] is True
+    assert reproduce._shown(provenance.REPOSITORY / "reports" / "x") == "reports/x"
+    assert reproduce._shown(tmp_path / "x") == str(tmp_path / "x")  # outside the repository: as given
