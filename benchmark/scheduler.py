@@ -96,9 +96,11 @@ def _run_locked(
     selected = jobs if only is None else only
     todo = [job for job in selected if job.id not in done_before]
     if stale:
-        what = "reused (--reuse-stale), and marked in the report"
-        if not reuse_stale:
-            what = "rerun (the results they replace go to _replaced/)"
+        what = (
+            "reused (--reuse-stale), and marked in the report"
+            if reuse_stale
+            else "rerun (the results they replace go to _replaced/)"
+        )
         console.print(f"[yellow]{len(stale)} done jobs were made by other code than this checkout's[/]: {what}")
     part = "" if only is None else f" ({len(selected)} selected)"
     console.print(
