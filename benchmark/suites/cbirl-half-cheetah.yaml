@@ -7,13 +7,13 @@
 #     half-cheetah-discrete --steps 174000` and `bench datasets --root R export half-cheetah-discrete`; its scores
 #     are on that expert's scale, about the paper's.
 #   - `cbirl-separate`: SB3 2.x's separate policy and value networks of 256-256 instead of the layers shared as the
-#     authors' SB3 1.4 built them; `cbirl-first-step-separate` the same with first-step (below), seeds 0-2.
+#     authors' SB3 1.4 built them; `cbirl-first-step-separate` the same with first-step (below), seeds 0-4.
 #   - `cbirl-float64`: E, its training and the reward in float64, as the authors' code ran E (ours: float32);
 #     seeds 0-2.
 #   - `cbirl-first-step`: the first step of an episode earns no reward, as in the experiments code (`reward = 0 if
 #     len(self.t_rews) == 1`); the faithful mode's `reset_progress: zero` (the clean code's r_pre = 0) earns about -1
 #     there on the experiments' reward scale, some 100 times a step's progress of one case; seeds 0-2; and
-#     `cbirl-first-step-matched`, the same on task 1's demonstration of the authors' expert's strength, seeds 0-2.
+#     `cbirl-first-step-matched`, the same on task 1's demonstration of the authors' expert's strength, seeds 0-4.
 #   - `cbirl-first-step-eval`: first-step, and every 10,000 steps one deterministic episode of the policy enters
 #     E's buffer and trains E, as the authors' EvalCallback's episode in their training env did; seeds 0-2.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
@@ -49,7 +49,7 @@ algorithms:
   cbirl-first-step-matched:
     algorithm: cbirl
     tasks: [1]
-    seeds: [0, 1, 2]
+    seeds: [0, 1, 2, 3, 4]
     params: {<<: *cbirl, reset_progress: first-step}
     per_domain: *shared
   cbirl-first-step-eval:
@@ -68,7 +68,7 @@ algorithms:
   cbirl-first-step-separate:
     algorithm: cbirl
     tasks: [0]
-    seeds: [0, 1, 2]
+    seeds: [0, 1, 2, 3, 4]
     params: {<<: *cbirl, reset_progress: first-step}
     per_domain: *separate
   rl:
