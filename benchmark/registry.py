@@ -11,12 +11,14 @@ A name given twice (two built-ins, a built-in and a plugin, or two plugins) is a
 
 from __future__ import annotations
 
+import contextlib
 import importlib
 from collections.abc import Callable
 from dataclasses import dataclass
 from importlib.metadata import EntryPoint, entry_points
 from typing import TypeVar
 
+from benchmark import provenance
 from benchmark.protocol import Algorithm
 
 ENTRY_POINT_GROUP = "bench.algorithms"
@@ -37,9 +39,17 @@ def register(name: str) -> Callable[[A], A]:
             raise RegistryError(f"algorithm {name!r} registered twice: {_origin(_registered[name])} and {_origin(cls)}")
         cls.name = name  # type: ignore[attr-defined]
         _registered[name] = cls
+        _pin_code(cls)
         return cls
 
     return decorate
+
+
+def _pin_code(cls: type) -> None:
+    """Fingerprint the class's code as it is imported (provenance caches it): a job records this, not the files of a
+    checkout edited later, while a long run's worker still runs the code it imported."""
+    with contextlib.suppress(Exception):  # no source to read (defined in __main__): the job recording it fails then
+        provenance.code_fingerprint(cls)
 
 
 def _origin(cls: type) -> str:

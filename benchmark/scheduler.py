@@ -16,6 +16,7 @@ from rich.text import Text
 
 from benchmark import registry
 from benchmark.executors import Options, get_executor
+from benchmark.provenance import git_state
 from benchmark.spec import Job, Suite
 from benchmark.statistics import final_scores
 from benchmark.store import Store
@@ -82,6 +83,7 @@ def _run_locked(
 ) -> RunSummary:
     results = store.root
     jobs = list(suite.jobs)  # the plan is always the whole suite: a selection leaves the other jobs' results alone
+    git_state()  # the commit every result records: the checkout's as the run starts, when workers import its code
     store.remove_partial_files()
     for path in store.set_aside_corrupt():
         console.print(f"[yellow]unreadable, set aside[/] {path} -> {results / '_corrupt'}; its job reruns")

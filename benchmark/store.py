@@ -80,6 +80,16 @@ class StoreLocked(Exception):
     """A second run on a results folder in use: a user error, printed without a traceback."""
 
 
+def checkout_state(outcome: JobOutcome) -> dict[str, str | bool | None]:
+    """The commit and dirty flag of the checkout, as git_state first saw it (the scheduler asks as a run starts), and
+    dirty too where the job ran code other than this process's: a worker that imported files edited during the run."""
+    spec = outcome.job.spec
+    ran = outcome.code.get("code")
+    if ran is not None and ran != code_fingerprint(registry.get(spec.get("plugin", spec["algorithm"])))["code"]:
+        return {**git_state(), "dirty": True}
+    return git_state()
+
+
 class Store:
     def __init__(self, root: Path) -> None:
         self.root = Path(root)
@@ -138,7 +148,7 @@ class Store:
         provenance = {
             "spec": json.dumps(spec, sort_keys=True),
             "versions": json.dumps(package_versions()),
-            **git_state(),
+            **checkout_state(outcome),
             "machine": machine(),
             "code": outcome.code.get("code"),
             "code_parts": json.dumps(outcome.code, sort_keys=True),

@@ -85,6 +85,49 @@ def test_the_fingerprint_ignores_comments_and_docstrings_but_not_code(plugin: Pa
     assert changed["harness"] == before["harness"]
 
 
+def test_a_run_records_the_code_and_commit_it_started_with_not_edits_made_while_it_runs(
+    plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import functools
+
+    import benchmark.scheduler
+    import benchmark.store
+
+    head = ["started"]
+    git = functools.cache(lambda: {"commit": head[0], "dirty": False})  # as provenance.git_state caches it
+    monkeypatch.setattr(benchmark.scheduler, "git_state", git)
+    monkeypatch.setattr(benchmark.store, "git_state", git)
+
+    def commit_while_training(self) -> None:  # type: ignore[no-untyped-def]
+        head[0] = "committed during the run"
+
+    monkeypatch.setattr(registry.get("test-stale"), "learn", commit_while_training)
+    source = plugin / "stalemod.py"
+    source.write_text(PLUGIN.replace("ACTION)", "ACTION + 1)"))  # edited after the import, as in a long run's worker
+    (tmp_path / "suite.yaml").write_text(SUITE)
+    run_suite(load_suite(tmp_path / "suite.yaml"), tmp_path / "out", executor="serial", console=quiet())
+    records = Store(tmp_path / "out").records().set_index("algorithm")
+    assert records.loc["test-stale", "commit"] == "started"
+    source.write_text(PLUGIN)
+    assert records.loc["test-stale", "code"] == fingerprint()["code"]  # the imported code's, not the edited file's
+
+
+def test_a_job_that_ran_other_code_than_the_driver_imported_is_recorded_dirty(
+    plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import benchmark.store
+    from benchmark.harness import JobOutcome
+
+    monkeypatch.setattr(benchmark.store, "git_state", lambda: {"commit": "c0ffee", "dirty": False})
+    (tmp_path / "suite.yaml").write_text(SUITE)
+    job = next(job for job in load_suite(tmp_path / "suite.yaml").jobs if job.spec["algorithm"] == "test-stale")
+    ours = provenance.code_fingerprint(registry.get("test-stale"))
+    other = {**ours, "code": "0" * 16}  # a worker that imported the plugin after it was edited
+    assert benchmark.store.checkout_state(JobOutcome(job, "done", code=ours))["dirty"] is False
+    assert benchmark.store.checkout_state(JobOutcome(job, "done", code=other)) == {"commit": "c0ffee", "dirty": True}
+    assert benchmark.store.checkout_state(JobOutcome(job, "failed"))["dirty"] is False  # no code: nothing to tell
+
+
 def test_builtin_fingerprints_cover_the_algorithm_and_its_helpers_only() -> None:
     assert provenance.package_modules(registry.get("cbirl").__module__) == [
         "algorithms.cbirl.algorithm",
