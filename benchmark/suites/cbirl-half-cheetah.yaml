@@ -14,6 +14,8 @@
 #     len(self.t_rews) == 1`); the faithful mode's `reset_progress: zero` (the clean code's r_pre = 0) earns about -1
 #     there on the experiments' reward scale, some 100 times a step's progress of one case; seeds 0-2; and
 #     `cbirl-first-step-matched`, the same on task 1's demonstration of the authors' expert's strength, seeds 0-4.
+#     `cbirl-first-step-matched-separate`: both of the changes that helped, the matched demonstration and separate
+#     networks (the latter not the authors' setting), seeds 0-3.
 #   - `cbirl-first-step-eval`: first-step, and every 10,000 steps one deterministic episode of the policy enters
 #     E's buffer and trains E, as the authors' EvalCallback's episode in their training env did; seeds 0-2.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
@@ -69,6 +71,12 @@ algorithms:
     algorithm: cbirl
     tasks: [0]
     seeds: [0, 1, 2, 3, 4]
+    params: {<<: *cbirl, reset_progress: first-step}
+    per_domain: *separate
+  cbirl-first-step-matched-separate:
+    algorithm: cbirl
+    tasks: [1]
+    seeds: [0, 1, 2, 3]
     params: {<<: *cbirl, reset_progress: first-step}
     per_domain: *separate
   rl:
