@@ -15,6 +15,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import signal
+import tempfile
 import threading
 import time
 import traceback
@@ -107,6 +108,19 @@ def time_limit(seconds: float | None) -> Iterator[None]:
         signal.signal(signal.SIGALRM, previous)
 
 
+@contextmanager
+def scratch_directory(job: Job) -> Iterator[None]:
+    """The job's own temp dir, removed when it ends: libraries' default loggers make folders there (imitation's
+    density baseline one per job), which would otherwise pile up in /tmp over a long suite."""
+    previous = tempfile.tempdir
+    with tempfile.TemporaryDirectory(prefix=f"bench-job-{job.id}-") as scratch:
+        tempfile.tempdir = scratch  # what tempfile.gettempdir() answers in this process (a worker runs one job)
+        try:
+            yield
+        finally:
+            tempfile.tempdir = previous
+
+
 def failed(job: Job, error: str, started: float, tb: str | None = None) -> JobOutcome:
     """A failed outcome.
 
@@ -136,7 +150,7 @@ def execute(
         The job's outcome, done or failed."""
     started = time.time()
     try:
-        with time_limit(timeout):
+        with time_limit(timeout), scratch_directory(job):
             return run_job(job, dataset_root, checkpoints / f"{job.id}.pt" if checkpoints else None)
     except Exception as error:
         return failed(job, f"{type(error).__name__}: {error}", started, traceback.format_exc())

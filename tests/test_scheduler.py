@@ -228,3 +228,21 @@ def test_an_unknown_executor_is_refused_and_a_registered_one_is_used(tmp_path: P
 
     summary = run_suite(load_suite(path), tmp_path / "out", executor="test-recording", console=quiet())
     assert summary.done == 2 and len(used) == 2
+
+
+@pytest.mark.parametrize("executor", ["serial", "process"])
+def test_a_job_leaves_nothing_in_the_temp_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, executor: str) -> None:
+    import tempfile
+
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))  # this process's temp dir
+    monkeypatch.setenv("TMPDIR", str(temp))  # and the workers'
+    (tmp_path / "suite.yaml").write_text(
+        "name: litter\nseeds: [0]\nevaluation: {every: 500, episodes: 1}\n"
+        "tasks:\n  - {domain: mountain-car, budget: 500}\nalgorithms:\n  density: {}\n"
+    )
+    summary = run_suite(load_suite(tmp_path / "suite.yaml"), tmp_path / "out", executor=executor, console=quiet())
+    assert summary.done == 1
+    assert list(temp.iterdir()) == []  # imitation's density logger made its folder in the job's own temp dir
+    assert tempfile.gettempdir() == str(temp)  # and the driver's is its own again
