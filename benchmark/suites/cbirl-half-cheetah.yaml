@@ -15,7 +15,9 @@
 #     there on the experiments' reward scale, some 100 times a step's progress of one case; seeds 0-2; and
 #     `cbirl-first-step-matched`, the same on task 1's demonstration of the authors' expert's strength, seeds 0-4.
 #     `cbirl-first-step-matched-separate`: both of the changes that helped, the matched demonstration and separate
-#     networks (the latter not the authors' setting), seeds 0-3.
+#     networks (the latter not the authors' setting), seeds 0-4.
+#   - `cbirl-first-step-lr2e-4`: first-step with PPO's learning rate 2e-4, the authors' first upload's (their
+#     later code: 1e-4); seeds 0-2.
 #   - `cbirl-first-step-eval`: first-step, and every 10,000 steps one deterministic episode of the policy enters
 #     E's buffer and trains E, as the authors' EvalCallback's episode in their training env did; seeds 0-2.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
@@ -76,9 +78,16 @@ algorithms:
   cbirl-first-step-matched-separate:
     algorithm: cbirl
     tasks: [1]
-    seeds: [0, 1, 2, 3]
+    seeds: [0, 1, 2, 3, 4]
     params: {<<: *cbirl, reset_progress: first-step}
     per_domain: *separate
+  cbirl-first-step-lr2e-4:
+    algorithm: cbirl
+    tasks: [0]
+    seeds: [0, 1, 2]
+    params: {<<: *cbirl, reset_progress: first-step}
+    per_domain:
+      half-cheetah-discrete: {shared_layers: [256, 256], hyperparameters: {learning_rate: 2.0e-4, ent_coef: 0.0}}
   rl:
     tasks: [0]
     per_domain:
