@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import os
+import tempfile
 from pathlib import Path
 
 import gymnasium as gym
@@ -54,6 +55,16 @@ class Crash(Algorithm):
 
     def predict(self, observations: np.ndarray) -> np.ndarray:
         raise AssertionError("never evaluated")
+
+
+@pytest.fixture(autouse=True)
+def own_temp_dir(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Each test's temp dir is its own, under pytest's (which keeps the last three runs): SB3's and imitation's
+    default loggers make folders there, and a killed worker leaves its job's scratch dir, which would otherwise pile
+    up in /tmp with every test run."""
+    temp = tmp_path_factory.mktemp("tempdir")
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))  # this process's
+    monkeypatch.setenv("TMPDIR", str(temp))  # and the spawned workers'
 
 
 @pytest.fixture
