@@ -19,7 +19,7 @@
 #   - `cbirl-first-step-lr2e-4`: first-step with PPO's learning rate 2e-4, the authors' first upload's (their
 #     later code: 1e-4); seeds 0-2.
 #   - `cbirl-first-step-4envs`: the opt-in faster mode on this domain, for its score: first-step with 4 envs of
-#     512-step rollouts, the same 2048-step update batch (not bit-identical; never in the paper suite); seeds 0-2.
+#     512-step rollouts, the same 2048-step update batch (not bit-identical; never in the paper suite); seeds 0-4.
 #   - `cbirl-first-step-eval`: first-step, and every 10,000 steps one deterministic episode of the policy enters
 #     E's buffer and trains E, as the authors' EvalCallback's episode in their training env did; seeds 0-2.
 #   - `rl`: the learner's own ceiling, the same PPO on the environment's reward (paper's rl job).
@@ -93,7 +93,7 @@ algorithms:
   cbirl-first-step-4envs:
     algorithm: cbirl
     tasks: [0]
-    seeds: [0, 1, 2]
+    seeds: [0, 1, 2, 3, 4]
     params: {<<: *cbirl, reset_progress: first-step, n_envs: 4}
     per_domain:
       half-cheetah-discrete:
