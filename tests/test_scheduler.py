@@ -6,6 +6,7 @@ import os
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -231,13 +232,9 @@ def test_an_unknown_executor_is_refused_and_a_registered_one_is_used(tmp_path: P
 
 
 @pytest.mark.parametrize("executor", ["serial", "process"])
-def test_a_job_leaves_nothing_in_the_temp_dir(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, executor: str) -> None:
-    import tempfile
-
-    temp = tmp_path / "tmp"
-    temp.mkdir()
-    monkeypatch.setattr(tempfile, "tempdir", str(temp))  # this process's temp dir
-    monkeypatch.setenv("TMPDIR", str(temp))  # and the workers'
+def test_a_job_leaves_nothing_in_the_temp_dir(tmp_path: Path, executor: str) -> None:
+    temp = Path(tempfile.gettempdir())  # this test's own, empty (conftest's own_temp_dir), the workers' too
+    assert list(temp.iterdir()) == []
     (tmp_path / "suite.yaml").write_text(
         "name: litter\nseeds: [0]\nevaluation: {every: 500, episodes: 1}\n"
         "tasks:\n  - {domain: mountain-car, budget: 500}\nalgorithms:\n  density: {}\n"
