@@ -27,7 +27,7 @@ from typing import Any, Literal
 import gymnasium as gym
 import numpy as np
 import torch
-from pydantic import Field, field_validator
+from pydantic import Field, field_validator, model_validator
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
@@ -37,6 +37,7 @@ from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
 
 OFF_POLICY_ROUND_STEPS = 1000
+OFF_POLICY_LEARNERS = ("DQN", "SAC", "TD3", "DDPG")
 
 
 class GAIfOParams(LearnerParams):
@@ -67,9 +68,25 @@ class GAIfOParams(LearnerParams):
     expert's fixed-horizon occupancy, (H - T) / k, which is the distribution GAIfO matches in this MDP; `once` one
     (the absorbing transition of DAC, Kostrikov et al., ICLR 2019); `none` (the authors' tf2rl data)."""
     eval_epsilon: float = Field(0.0, ge=0, le=1)
-    """Probability of a random action when evaluated (tf2rl's GAIfO was evaluated epsilon-greedy, 0.1)."""
+    """Probability of a random action when evaluated: 0, the deterministic policy every algorithm is evaluated
+    with (tf2rl's own evaluation was greedy too); an option, never in the paper suites."""
     placeholder_action: int = Field(0, ge=0)
     """The valid dummy action imitation's Transitions require for expert samples; D never reads it."""
+    disc_schedule: Literal["rounds", "interleaved"] = Field("rounds", json_schema_extra={"omit_at_default": True})
+    """`rounds`: `round_steps` env steps of the learner, then `disc_updates` discriminator steps (imitation's
+    schedule); `interleaved`: one discriminator step after each of an off-policy learner's gradient steps, on a
+    batch of its replay buffer (tf2rl's IRLTrainer, which the paper's GAIfO ran); round_steps and disc_updates
+    then only set how often the losses are logged."""
+    disc_init: Literal["torch", "glorot"] = Field("torch", json_schema_extra={"omit_at_default": True})
+    """The discriminator's initial weights: torch's Linear default, or Keras' Dense default (Glorot-uniform
+    weights, zero biases), as tf2rl's discriminator started."""
+
+    @model_validator(mode="after")
+    def _interleaved_off_policy(self) -> GAIfOParams:
+        if self.disc_schedule == "interleaved" and self.learner not in OFF_POLICY_LEARNERS:
+            learners = ", ".join(OFF_POLICY_LEARNERS)
+            raise ValueError(f"disc_schedule interleaved needs an off-policy learner ({learners})")
+        return self
 
 
 # tf2rl's DQN as the paper's GAIfO ran it (units 256-256, constant epsilon 0.1, 10k random warm-up steps, a target
@@ -93,9 +110,12 @@ TF2RL_DQN: dict[str, Any] = {
 
 class GAIfOPaperParams(GAIfOParams):
     """GAIfO as the CB-IRL paper ran it (tf2rl): DQN, a 256-256 discriminator with Adam beta1 0.5 and lr 1e-5,
-    reward log D per replay batch, one discriminator step per policy update, no absorbing expert pairs, evaluated
-    epsilon-greedy. The paper's acrobot used disc_lr 1e-7 and DQN lr 1e-4 (set per domain in the suites).
-    `hyperparameters` given in a suite are merged key by key over tf2rl's DQN settings."""
+    reward log D per replay batch, one discriminator step per policy update, no absorbing expert pairs. The paper's
+    acrobot used disc_lr 1e-7 and DQN lr 1e-4, and tf2rl interleaved the discriminator's steps with the DQN's and
+    started it from Keras' Glorot initialisation: the paper suites set those (`disc_schedule: interleaved`,
+    `disc_init: glorot`); the defaults are the blocks of 1000 steps and torch's initialisation its first runs had,
+    so that their stored specs still mean what ran. `hyperparameters` given in a suite are merged key by key over
+    tf2rl's DQN settings."""
 
     learner: str = Field("DQN", pattern="^(" + "|".join(LEARNERS) + ")$")
     hyperparameters: dict[str, Any] = Field(default_factory=lambda: dict(TF2RL_DQN))
@@ -112,7 +132,6 @@ class GAIfOPaperParams(GAIfOParams):
     disc_agent_buffer: int | None = Field(1_000_000, ge=1)
     reward: Literal["-log(1-D)", "log D"] = "log D"
     absorbing: Literal["occupancy", "once", "none"] = "none"
-    eval_epsilon: float = Field(0.1, ge=0, le=1)
 
 
 def log_discriminator(base: Any) -> Any:
@@ -166,13 +185,14 @@ def make_gail(
 
     log_dir = tempfile.TemporaryDirectory(prefix="bench-adversarial-")
     round_steps = p.round_steps or (OFF_POLICY_ROUND_STEPS if off_policy(learner) else None)
+    interleaved = p.disc_schedule == "interleaved"  # D samples the learner's replay buffer, not imitation's
     trainer = Trainer(
         demonstrations=expert,
         demo_batch_size=min(p.demo_batch_size, len(expert)),
         venv=venv,
         gen_algo=learner,
         gen_train_timesteps=round_steps,
-        gen_replay_buffer_capacity=p.disc_agent_buffer,
+        gen_replay_buffer_capacity=round_steps if interleaved else p.disc_agent_buffer,
         reward_net=reward_net,
         n_disc_updates_per_round=p.disc_updates,
         disc_opt_kwargs={"lr": p.disc_lr, "betas": tuple(p.disc_betas)},
@@ -223,10 +243,55 @@ def train_adversarially(
         for _ in range(trainer.n_disc_updates_per_round):
             with networks.training(trainer.reward_train):
                 stats = trainer.train_disc(expert_samples=expert_batch())
-        log("discriminator/loss", stats["disc_loss"])
-        log("discriminator/accuracy", stats["disc_acc"])
-        log("discriminator/expert_accuracy", stats["disc_acc_expert"])
-        log("discriminator/agent_accuracy", stats["disc_acc_gen"])
+        log_discriminator_stats(stats, log)
+
+
+def train_interleaved(
+    trainer: Any, expert_batch: Callable[[], dict[str, np.ndarray]], log: Callable[[str, float], None]
+) -> None:
+    """tf2rl's IRLTrainer: after each of the off-policy learner's gradient steps, one discriminator step on a batch
+    of the learner's replay buffer and one of the expert's. The learner runs in rounds of `round_steps` only so
+    that imitation's trajectory buffer is emptied (the replay buffer holds the samples) and the discriminator's
+    losses are logged once a round."""
+    from imitation.util import networks
+
+    learner = trainer.gen_algo
+    learner_train = learner.train
+    last: dict[str, float] = {}
+
+    def train_then_discriminate(gradient_steps: int, batch_size: int) -> None:
+        for _ in range(gradient_steps):
+            learner_train(1, batch_size)
+            with networks.training(trainer.reward_train):
+                agent = agent_batch(learner, trainer.demo_batch_size)
+                last.update(trainer.train_disc(expert_samples=expert_batch(), gen_samples=agent))
+
+    learner.train = train_then_discriminate  # the instance's own: SB3's learn() calls self.train
+    while True:  # imitation's train_gen, whose logger context would nest the discriminator's
+        learner.learn(trainer.gen_train_timesteps, reset_num_timesteps=False, callback=trainer.gen_callback)
+        trainer.venv_buffering.pop_trajectories()
+        if last:
+            log_discriminator_stats(last, log)
+
+
+def agent_batch(learner: Any, size: int) -> dict[str, np.ndarray]:
+    """The discriminator's agent samples: `size` transitions drawn uniformly from the learner's replay buffer (as
+    tf2rl drew its own), without the reward its relabelling computes."""
+    samples = ReplayBuffer.sample(learner.replay_buffer, size)
+    acts = samples.actions
+    return {
+        "obs": samples.observations.numpy(),
+        "acts": (acts[:, 0] if acts.shape[1:] == (1,) and not acts.dtype.is_floating_point else acts).numpy(),
+        "next_obs": samples.next_observations.numpy(),
+        "dones": samples.dones[:, 0].numpy().astype(bool),
+    }
+
+
+def log_discriminator_stats(stats: dict[str, float], log: Callable[[str, float], None]) -> None:
+    log("discriminator/loss", stats["disc_loss"])
+    log("discriminator/accuracy", stats["disc_acc"])
+    log("discriminator/expert_accuracy", stats["disc_acc_expert"])
+    log("discriminator/agent_accuracy", stats["disc_acc_gen"])
 
 
 def off_policy(learner: Any) -> bool:
@@ -275,6 +340,14 @@ def absorbing_pairs(kept: int, k: int, horizon: int) -> int:
     """The k-step pairs a fixed-horizon episode has after its end: the kept states 0, k, ..., H number H // k + 1,
     of which `kept` are the demonstration's, so the rest are (s_T, s_T) pairs, at least one."""
     return max(1, horizon // k + 1 - kept)
+
+
+def glorot(module: torch.nn.Module) -> None:
+    """Keras' Dense initialisation for every Linear layer: Glorot-uniform weights, zero biases."""
+    for layer in module.modules():
+        if isinstance(layer, torch.nn.Linear):
+            torch.nn.init.xavier_uniform_(layer.weight)
+            torch.nn.init.zeros_(layer.bias)
 
 
 class StridedObservation(gym.Wrapper):
@@ -335,7 +408,8 @@ class AdversarialImitation(Algorithm):
                 "dones": expert.dones[index]}  # fmt: skip
 
     def learn(self) -> None:
-        train_adversarially(self.trainer, self.expert_batch, self.context.log)
+        train = train_interleaved if self.params.disc_schedule == "interleaved" else train_adversarially
+        train(self.trainer, self.expert_batch, self.context.log)
 
     def act(self, observations: np.ndarray) -> np.ndarray:
         """The learner's deterministic actions for its own observations."""
@@ -419,10 +493,13 @@ class GAIfO(AdversarialImitation):
         from imitation.rewards.reward_nets import BasicRewardNet
 
         hidden = tuple(self.params.disc_hidden)
-        return BasicRewardNet(
+        net = BasicRewardNet(
             venv.observation_space, venv.action_space, use_state=False, use_action=False, use_next_state=True,
             use_done=False, hid_sizes=hidden,
         )  # fmt: skip
+        if self.params.disc_init == "glorot":
+            glorot(net)
+        return net
 
     def act(self, observations: np.ndarray) -> np.ndarray:
         # The policy reads only the current state, so the history half may be anything: repeat s_t.

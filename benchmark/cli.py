@@ -186,6 +186,7 @@ def _parser() -> argparse.ArgumentParser:
         formatter_class=raw,
         epilog="examples:\n  bench datasets list\n  bench datasets verify\n"
         "  bench datasets build acrobot\n  bench datasets build CartPole-v1 --horizon 200\n"
+        "  bench datasets build acrobot --policy-file acrobot.zip --into authors\n"
         "  bench datasets export mountain-car --out minari/",
     )
     data.add_argument("--root", type=Path, help="datasets folder (default: $BENCH_DATASETS or datasets/)")
@@ -195,6 +196,14 @@ def _parser() -> argparse.ArgumentParser:
     build.add_argument("--horizon", type=at_least(1), help="for a gymnasium id that is not a built-in domain")
     build.add_argument("--steps", type=at_least(1), help="training steps of a trained (PPO) expert")
     build.add_argument("--verbose", action="store_true", help="print the expert's training progress")
+    build.add_argument(
+        "--policy-file",
+        type=Path,
+        help="an SB3 model file (.zip) whose policy is the expert, read from its policy.pth with weights_only; "
+        "nothing is trained",
+    )
+    build.add_argument("--into", help="a subfolder of the datasets folder (authors: the CB-IRL paper's experts)")
+    build.add_argument("--min-return", type=float, help="draw a trajectory again on the next seed below this return")
     data_sub.add_parser("list", help="datasets with their reference returns")
     export = data_sub.add_parser("export", help="write a dataset as a local Minari dataset")
     export.add_argument("domain")
@@ -576,9 +585,14 @@ def cmd_datasets(args: argparse.Namespace) -> int:
                 raise DomainError(f"{args.domain} observes {space}: cbirl-bench's domains need a Box observation space")
 
         root = args.root or datasets.default_root()
-        manifest = build_dataset(args.domain, root, args.steps, args.horizon, verbose=int(args.verbose))
+        if args.policy_file is not None and not args.policy_file.is_file():
+            raise datasets.DatasetError(f"{args.policy_file}: no such file (--policy-file)")
+        manifest = build_dataset(
+            args.domain, root, args.steps, args.horizon, int(args.verbose), args.policy_file, args.into, args.min_return
+        )
         refs = manifest["references"]
-        console.print(f"{root / args.domain}: expert {refs['expert']['mean']:.1f}, random {refs['random']['mean']:.1f}")
+        out = root / (args.into or "") / args.domain
+        console.print(f"{out}: expert {refs['expert']['mean']:.1f}, random {refs['random']['mean']:.1f}")
         return 0
     if args.action == "export":
         from benchmark import minari_io
@@ -589,18 +603,22 @@ def cmd_datasets(args: argparse.Namespace) -> int:
             f"MINARI_DATASETS_PATH={args.out} and minari.load_dataset({minari_io.dataset_id(args.domain)!r})"
         )
         return 0
-    domains = getattr(args, "domains", None) or datasets.available(args.root)
+    domains = getattr(args, "domains", None) or [
+        *datasets.available(args.root),
+        *[f"authors/{name}" for name in datasets.available(args.root, "authors")],
+    ]
     if args.action == "list":
         columns = ("domain", "trajectories", "horizon", "expert", "expert return", "random return")
         table = compact_table("expert datasets", columns, right=columns[1:3] + columns[4:])
         for name in domains:
             m = json.loads(((args.root or datasets.default_root()) / name / "manifest.json").read_text())
             expert = m["expert"]
-            how = (
-                expert["description"]
-                if expert["kind"] == "heuristic"
-                else f"{expert['algorithm']} {expert['train_steps']} steps"
-            )
+            if expert["kind"] == "heuristic":
+                how = expert["description"]
+            elif "source" in expert:
+                how = f"{expert['algorithm']} from {expert['source']['file']}"
+            else:
+                how = f"{expert['algorithm']} {expert['train_steps']} steps"
             table.add_row(
                 name,
                 str(m["trajectories"]["count"]),

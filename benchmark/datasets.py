@@ -200,18 +200,26 @@ def file_sha256(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def load(domain: str, root: Path | None = None, folder: Path | str | None = None) -> Dataset:
-    """Load and verify the dataset of `domain` (from `folder` when given, else `<root>/<domain>`); a missing or
-    damaged file raises DatasetError naming it. Refused while an algorithm trains: it gets its demonstrations from
-    the harness."""
+EXPERTS = ("ours", "authors")
+"""Whose expert made a shipped dataset: ours (`<root>/<domain>`) or the CB-IRL paper's authors'
+(`<root>/authors/<domain>`, built from their trained policies)."""
+
+
+def load(domain: str, root: Path | None = None, folder: Path | str | None = None, expert: str = "ours") -> Dataset:
+    """Load and verify the dataset of `domain` (from `folder` when given, else `<root>/<domain>`, or
+    `<root>/authors/<domain>` for the authors' expert); a missing or damaged file raises DatasetError naming it.
+    Refused while an algorithm trains: it gets its demonstrations from the harness."""
     from benchmark import guard
 
     guard.refuse(f"loaded the expert dataset of {domain!r}; demonstrations come from context.demonstrations only")
-    path = Path(folder) if folder is not None else (root or default_root()) / domain
+    base = root or default_root()
+    path = Path(folder) if folder is not None else (base / "authors" / domain if expert == "authors" else base / domain)
     manifest_path = path / "manifest.json"
     if not manifest_path.is_file():
+        how = "--policy-file FILE --into authors" if expert == "authors" else ""
         raise DatasetError(
-            f"no dataset for domain {domain!r} in {path.parent}: build it with `bench datasets build {domain}`"
+            f"no dataset for domain {domain!r} in {path.parent}: build it with `bench datasets build {domain}"
+            + (f" {how}`" if how else "`")
         )
     try:
         manifest = json.loads(manifest_path.read_text())
@@ -229,7 +237,7 @@ def load(domain: str, root: Path | None = None, folder: Path | str | None = None
     return Dataset(path, manifest)
 
 
-def available(root: Path | None = None) -> list[str]:
-    """Domains that have a dataset folder under `root`."""
-    base = root or default_root()
+def available(root: Path | None = None, expert: str = "ours") -> list[str]:
+    """Domains that have a dataset folder under `root` (of the authors' experts: under `root/authors`)."""
+    base = (root or default_root()) / ("authors" if expert == "authors" else "")
     return sorted(p.name for p in base.iterdir() if (p / "manifest.json").is_file()) if base.is_dir() else []

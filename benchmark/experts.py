@@ -23,7 +23,7 @@ from benchmark.domains import Domain, get_domain
 Policy = Callable[[np.ndarray], np.ndarray]
 """A deterministic policy: observations (num_envs x obs_dim) -> actions (num_envs [x act_dim])."""
 
-TRAJECTORY_SEEDS = range(0, 20)  # reset seeds of the stored expert trajectories
+TRAJECTORY_SEEDS = range(0, 20)  # reset seeds of the stored expert trajectories (a min_return skips some)
 REFERENCE_SEEDS = range(10_000, 10_100)  # reset seeds of the random and expert reference returns (100 episodes)
 NORMALIZER_CLIP, NORMALIZER_EPSILON = 10.0, 1e-8  # VecNormalize's defaults
 
@@ -156,6 +156,36 @@ def train_expert(
     return weights
 
 
+def read_sb3_file(path: Path) -> tuple[str, dict[str, Any], dict[str, np.ndarray]]:
+    """The learner, the policy's shape and its weights, from an SB3 model file's `policy.pth` alone: a plain state
+    dict, loaded with torch's weights_only, whose layer shapes give the network. The file's `data` member holds
+    pickled Python objects (another Python's, for the authors' SB3 1.4 files) and is never read. The activation is
+    SB3's default for the learner (DQN: ReLU, PPO: tanh), which is what a shape-only description can rebuild.
+
+    Returns:
+        ("DQN" or "PPO", the policy's constructor keywords, the weights by name)."""
+    import io
+    import zipfile
+
+    import torch
+
+    with zipfile.ZipFile(path) as archive:
+        state = torch.load(io.BytesIO(archive.read("policy.pth")), map_location="cpu", weights_only=True)
+    weights = {name: tensor.numpy() for name, tensor in state.items()}
+
+    def hidden(prefix: str, output_layer: bool) -> list[int]:
+        layers = sorted(int(k[len(prefix) :].split(".")[0]) for k in weights if k.startswith(prefix) and "weight" in k)
+        sizes = [int(weights[f"{prefix}{i}.weight"].shape[0]) for i in layers]
+        return sizes[:-1] if output_layer else sizes
+
+    if "q_net.q_net.0.weight" in weights:
+        return "DQN", {"policy_kwargs": {"net_arch": hidden("q_net.q_net.", output_layer=True)}}, weights
+    if "action_net.weight" in weights:
+        pi, vf = hidden("mlp_extractor.policy_net.", False), hidden("mlp_extractor.value_net.", False)
+        return "PPO", {"policy_kwargs": {"net_arch": {"pi": pi, "vf": vf}}}, weights
+    raise ValueError(f"{path}: policy.pth is neither an SB3 DQN nor an actor-critic MlpPolicy ({sorted(weights)[:4]})")
+
+
 def expert_policy(dataset: Dataset, domain: Domain) -> Policy:
     """The policy that made `dataset`: its heuristic, or its stored PPO network."""
     expert = dataset.manifest["expert"]
@@ -189,9 +219,17 @@ def make_expert(domain: Domain, steps: int | None = None, verbose: int = 0) -> t
 
 
 def build_dataset(
-    name: str, root: Path, steps: int | None = None, horizon: int | None = None, verbose: int = 0
+    name: str,
+    root: Path,
+    steps: int | None = None,
+    horizon: int | None = None,
+    verbose: int = 0,
+    policy_file: Path | None = None,
+    into: str | None = None,
+    min_return: float | None = None,
 ) -> dict[str, Any]:
-    """`bench datasets build`: make the expert of domain `name` and record its dataset in `root/<name>/`.
+    """`bench datasets build`: make the expert of domain `name`, or read it from an SB3 model file, and record its
+    dataset in `root/<name>/` (or `root/<into>/<name>/`).
 
     Args:
         name: a built-in domain or a gymnasium id.
@@ -199,16 +237,33 @@ def build_dataset(
         steps: training steps of a trained expert (None: its recipe's).
         horizon: for a gymnasium id that is not a built-in domain.
         verbose: SB3's verbosity while the expert trains.
+        policy_file: an SB3 model file whose policy is the expert (nothing is trained), or None.
+        into: a subfolder of `root` for the dataset (`authors`: the CB-IRL paper's experts), or None.
+        min_return: trajectories that return less are drawn again on the next reset seed, or None.
 
     Returns:
         The dataset's manifest."""
     started = time.time()
     domain = get_domain(name, horizon)
-    policy, expert, weights = make_expert(domain, steps, verbose)
     command = f"bench datasets build {name}" + (f" --horizon {horizon}" if not domain.builtin else "")
-    return record_dataset(
-        domain, policy, expert, root / name, weights, command + (f" --steps {steps}" if steps else ""), started
-    )
+    if policy_file is None:
+        policy, expert, weights = make_expert(domain, steps, verbose)
+        command += f" --steps {steps}" if steps else ""
+    else:
+        algorithm, hyperparameters, weights = read_sb3_file(policy_file)
+        expert = {
+            "kind": "sb3",
+            "algorithm": algorithm,
+            "policy": "MlpPolicy",
+            "hyperparameters": hyperparameters,
+            "source": {"file": policy_file.name, "sha256": file_sha256(policy_file), "member": "policy.pth"},
+            "policy_file": "policy.npz",
+        }
+        policy = sb3_policy(domain, algorithm, hyperparameters, weights)
+        command += f" --policy-file {policy_file}"
+    command += (f" --into {into}" if into else "") + (f" --min-return {min_return:g}" if min_return is not None else "")
+    out = root / into / name if into else root / name
+    return record_dataset(domain, policy, expert, out, weights, command, started, min_return)
 
 
 def record_dataset(
@@ -219,6 +274,7 @@ def record_dataset(
     weights: dict[str, np.ndarray] | None = None,
     command: str = "",
     started: float | None = None,
+    min_return: float | None = None,
 ) -> dict[str, Any]:
     """Record the expert's trajectories and the random and expert references; write the files, then the manifest
     (last, so that a manifest always describes complete files).
@@ -231,6 +287,8 @@ def record_dataset(
         weights: a trained expert's weights, stored as policy.npz, or None for a heuristic.
         command: the command that rebuilds the dataset.
         started: when building started (for its duration).
+        min_return: a trajectory that returns less is replaced by the next reset seed's (the authors redrew their
+            lunar-lander demonstration below 230), or None.
 
     Returns:
         The manifest."""
@@ -238,7 +296,7 @@ def record_dataset(
 
     started = started or time.time()
     out.mkdir(parents=True, exist_ok=True)
-    demos = rollout(domain, policy, TRAJECTORY_SEEDS)
+    demos, seeds, redrawn = draw_trajectories(domain, policy, len(TRAJECTORY_SEEDS), min_return)
     expert_returns = rollout(domain, policy, REFERENCE_SEEDS)["rewards"].sum(axis=1)
     random_returns = rollout(domain, random_policy(domain.make().action_space, 0), REFERENCE_SEEDS)["rewards"].sum(1)
 
@@ -258,9 +316,10 @@ def record_dataset(
         "action_space": str(env.action_space),
         "expert": expert,
         "trajectories": {
-            "count": len(TRAJECTORY_SEEDS),
-            "reset_seeds": list(TRAJECTORY_SEEDS),
+            "count": len(seeds),
+            "reset_seeds": seeds,
             "returns": [round(float(r), 4) for r in demos["rewards"].sum(axis=1)],
+            **({"min_return": min_return, "redrawn": redrawn} if min_return is not None else {}),
         },
         "references": {
             "random": summary(random_returns, "uniform random actions, action_space.seed(0)"),
@@ -274,6 +333,30 @@ def record_dataset(
     }
     (out / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
     return manifest
+
+
+def draw_trajectories(
+    domain: Domain, policy: Policy, count: int, min_return: float | None = None
+) -> tuple[dict[str, np.ndarray], list[int], dict[str, float]]:
+    """`count` expert trajectories on reset seeds 0, 1, 2, ...; with `min_return`, a seed whose episode returns
+    less is skipped (redrawn on the next seed). Returns rollout()'s arrays, the seeds kept, and the skipped seeds'
+    returns."""
+    kept: list[dict[str, np.ndarray]] = []
+    seeds: list[int] = []
+    redrawn: dict[str, float] = {}
+    start = 0
+    while len(seeds) < count:
+        batch = range(start, start + count - len(seeds))
+        drawn = rollout(domain, policy, batch)
+        for i, seed in enumerate(batch):
+            episode_return = float(drawn["rewards"][i].sum())
+            if min_return is not None and episode_return < min_return:
+                redrawn[str(seed)] = round(episode_return, 4)
+                continue
+            kept.append({key: array[i] for key, array in drawn.items()})
+            seeds.append(seed)
+        start = batch.stop
+    return {key: np.stack([k[key] for k in kept]) for key in kept[0]}, seeds, redrawn
 
 
 def summary(returns: np.ndarray, how: str) -> dict[str, Any]:

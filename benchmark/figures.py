@@ -137,7 +137,7 @@ def learning_curves(plt: Any, report: Report, task: str, palette: dict[str, Any]
         ax.plot(curve["step"], curve["median"], color=palette[algorithm], lw=1.6)
         if algorithm != REFERENCE and len(reference):
             ax.plot(reference["step"], reference["median"], color="black", lw=0.8, ls=":")
-        authors = _authors_curve(report, str(algorithm), domain, meta, int(curve["step"].max()))
+        authors = _authors_curve(report, str(algorithm), task, meta, int(curve["step"].max()))
         if authors is not None:
             authors_shown = True
             ax.fill_between(authors["steps"], authors["q25"], authors["q75"], color="0.5", alpha=0.15, lw=0)
@@ -206,10 +206,11 @@ def sweep_figure(plt: Any, report: Report, sweep: dict[str, Any], palette: dict[
     save(fig, f"sweep-{slug(sweep['domain'])}-{sweep['axis']}-{sweep['fixed']}", caption)
 
 
-def _authors_curve(report: Report, algorithm: str, domain: str, meta: Any, last: int) -> dict[str, Any] | None:
+def _authors_curve(report: Report, algorithm: str, task: str, meta: Any, last: int) -> dict[str, Any] | None:
     """The authors' curve for this panel up to our last evaluation, on our scale where their references are known."""
+    domain = report.domains[task]
     curve = paper.curve_of(algorithm, domain, int(meta["trajectories"]), int(meta["subsample"]))
-    ours = report.references.get(domain)
+    ours = report.references.get(task)
     if curve is None or ours is None:
         return None
     authors = paper.authors_curve_on_our_scale(curve, domain, *ours)

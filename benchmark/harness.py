@@ -140,7 +140,7 @@ def run_job(
     seed_everything(spec["seed"])
     cls = registry.get(spec.get("plugin", spec["algorithm"]))
     domain = get_domain(spec["domain"], spec["horizon"])
-    dataset = datasets.load(spec["domain"], dataset_root, spec.get("dataset"))  # a task's own dataset folder
+    dataset = datasets.load(spec["domain"], dataset_root, spec.get("dataset"), spec.get("expert", "ours"))
     if dataset.digest != spec["dataset_sha256"]:
         raise datasets.DatasetError(f"{dataset.path}: the dataset changed since the suite was expanded")
     capabilities = cls.capabilities

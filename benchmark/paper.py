@@ -1,13 +1,13 @@
 """The CB-IRL paper's own numbers, on its own scale, for the reports that set ours beside them.
 
-    paper_results.json   the authors' references (random, expert) where they can be read off their data, which of
-                         our algorithms and demonstrations follow the paper's protocol, and the final numbers
+    paper_results.json   the authors' references (random, expert): read off their data on mountain-car and acrobot,
+                         measured with their own expert on lunar-lander and half-cheetah-discrete; which of our
+                         algorithms and demonstrations follow the paper's protocol, and the final numbers
     authors_curves.json  the authors' whole learning curves: q25, median, q75 of the scaled return every 10k steps
 
-Two scales: ours (random 0, our expert 1) and the authors' (random 0, their expert 1, with their references). On
-mountain-car and acrobot both references are known, so any return or quantile converts exactly (the map is affine
-and increasing); on lunar-lander and half-cheetah-discrete the authors' references are not known, and their numbers
-stand on their scale alone.
+Two scales: ours (random 0, the dataset's expert 1) and the authors' (random 0, their expert 1, with their
+references). Where both references are known, any return or quantile converts exactly (the map is affine and
+increasing); a domain without them (`references` None) leaves the authors' numbers on their scale alone.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from benchmark import claims, datasets, figures, paper, shipped, statistics
+from benchmark import claims, figures, paper, shipped, statistics
 from benchmark.figures import Figure
 from benchmark.store import Store
 
@@ -40,7 +40,7 @@ class Report:
     rows: pd.DataFrame  # every evaluation episode, with its task
     tasks: list[str]
     domains: dict[str, str]  # task -> domain
-    references: dict[str, tuple[float, float]]  # domain -> our (random, expert) returns, where its dataset is here
+    references: dict[str, tuple[float, float]]  # task -> the (random, expert) returns its rows were scaled with
     final: pd.DataFrame  # statistics.final_scores plus iqm, iqm lo, iqm hi, paper
     curves: pd.DataFrame  # statistics.learning_curves
     aggregates: pd.DataFrame  # statistics.aggregates
@@ -170,7 +170,7 @@ def build(
         generated=generated or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
         tasks=tasks,
         domains=dict(zip(final["task"], final["domain"], strict=True)),
-        references=our_references(sorted(final["domain"].unique())),
+        references=scale_references(rows),
         final=final,
         curves=curves,
         aggregates=statistics.aggregates(matrices, reps, seed) if matrices else pd.DataFrame(),
@@ -370,16 +370,18 @@ def sweep_limits(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFr
     return table.pivot(index="algorithm", columns="sweep", values="learns up to") if records else pd.DataFrame()
 
 
-def our_references(domains: list[str]) -> dict[str, tuple[float, float]]:
-    """(random, expert) returns of each domain whose dataset can be loaded here (to draw the authors' curves on our
-    scale); a domain without one is left out."""
+def scale_references(rows: pd.DataFrame) -> dict[str, tuple[float, float]]:
+    """Per task, the (random, expert) returns its rows were scaled with (its dataset's, whoever's expert made it),
+    read back from the rows themselves: scaled = (return - random) / (expert - random) through the task's lowest
+    and highest return. A task whose rows all return the same is left out (nothing to read it from)."""
     found = {}
-    for domain in domains:
-        try:
-            dataset = datasets.load(domain)
-        except datasets.DatasetError:
+    for task, group in rows.groupby("task"):
+        low, high = group.loc[group["return"].idxmin()], group.loc[group["return"].idxmax()]
+        if high["scaled_return"] == low["scaled_return"]:
             continue
-        found[domain] = (dataset.random_return, dataset.expert_return)
+        margin = (high["return"] - low["return"]) / (high["scaled_return"] - low["scaled_return"])
+        random = low["return"] - low["scaled_return"] * margin
+        found[str(task)] = (float(random), float(random + margin))
     return found
 
 

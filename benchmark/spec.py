@@ -104,6 +104,9 @@ class TaskSpec(Strict):
     episode_end: Literal["truncation", "termination"] = "truncation"
     """How a training episode's fixed horizon reads to the learner: `truncation` (SB3 bootstraps the value there) or
     `termination` (a true end, as the authors' wrappers' done=True was under SB3 1.4). Evaluation is unaffected."""
+    expert: Literal["ours", "authors"] = "ours"
+    """Whose expert made the shipped dataset: ours (`datasets/<domain>/`) or the CB-IRL paper's authors' trained
+    policies (`datasets/authors/<domain>/`); the scale's expert reference is that expert's."""
 
     @property
     def name(self) -> str:
@@ -115,6 +118,8 @@ class TaskSpec(Strict):
         ]
         if self.dataset is not None:
             extra.append(Path(self.dataset).name)
+        if self.expert != "ours":
+            extra.append(f"{self.expert}-expert")
         return " ".join([f"{self.domain} n{d.trajectories} k{d.subsample}", *extra])
 
 
@@ -217,6 +222,7 @@ class Job:
         settings = [f"{s['domain']} n{demos['trajectories']} k{demos['subsample']}"]
         settings += [v for v in (demos.get("keep"), s.get("episode_end")) if v not in (None, "every-kth", "truncation")]
         settings += [Path(self.dataset).name] if self.dataset else []
+        settings += [f"{s['expert']}-expert"] if s.get("expert", "ours") != "ours" else []
         return " ".join([*settings, s["algorithm"], f"seed {s['seed']}"])
 
 
@@ -465,9 +471,12 @@ def _expand(
         except DomainError as error:
             problem(("tasks", t, "domain"), str(error))
             continue
+        if task.dataset is not None and task.expert != "ours":
+            problem(("tasks", t, "expert"), "a task's own `dataset` has its own expert: give one of the two")
+            continue
         try:
             if task.dataset is None:
-                dataset = datasets.load(task.domain, dataset_root)
+                dataset = datasets.load(task.domain, dataset_root, expert=task.expert)
             else:
                 from benchmark import minari_io
 
@@ -475,7 +484,8 @@ def _expand(
                 beside = folder / task.dataset  # a path relative to the suite file, as `like` is; else as given
                 dataset = minari_io.task_dataset(str(beside) if beside.exists() else task.dataset, domain, most)
         except datasets.DatasetError as error:
-            problem(("tasks", t, "dataset" if task.dataset else "domain"), str(error))
+            key = "dataset" if task.dataset else "expert" if task.expert != "ours" else "domain"
+            problem(("tasks", t, key), str(error))
             continue
         if dataset.manifest["horizon"] != domain.horizon:
             problem(("tasks", t, "horizon"), f"the dataset was recorded with horizon {dataset.manifest['horizon']}")
@@ -598,6 +608,7 @@ def _jobs(
             "params": params,
             "seed": seed,
             "dataset_sha256": dataset.digest,
+            **({"expert": task.expert} if task.expert != "ours" else {}),  # left out at the default: the same ids
             **({"dataset": str(dataset.path)} if task.dataset is not None else {}),  # the converted folder
         }
         jobs.append(Job(spec.name, job_spec, task_name, sees_more, task.dataset or ""))

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmark import cli, report
+from benchmark import cli, paper, report
 from benchmark.protocol import Algorithm
 from benchmark.registry import register
 from benchmark.report import mixed_commits
@@ -233,7 +233,14 @@ def test_the_papers_number_stands_beside_ours_only_under_the_papers_protocol_at_
         "0.392 [0.289, 0.515]"
     )
     lunar = {**row, "domain": "lunar-lander", "step": 200_000}
-    assert report.paper_columns(lunar, returns) == ("-0.399 [-0.795, -0.052]", "?")  # their references unknown
+    measured = np.array([-176.6667, 261.0582])  # our random policy, the authors' expert (measured, not read off)
+    assert report.paper_columns(lunar, measured) == ("-0.399 [-0.795, -0.052]", "0.500 [0.250, 0.750]")
+
+
+def test_without_the_authors_references_ours_stays_on_our_scale(monkeypatch: pytest.MonkeyPatch) -> None:
+    row = {"algorithm": "cbirl", "domain": "lunar-lander", "step": 200_000, "trajectories": 1, "subsample": 10}
+    monkeypatch.setitem(paper.results()["references"], "lunar-lander", None)
+    assert report.paper_columns(row, np.array([0.0, 100.0])) == ("-0.399 [-0.795, -0.052]", "?")
 
 
 def test_report_of_an_empty_folder_is_a_clean_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -1,9 +1,15 @@
 # CB-IRL's opt-in faster modes, for their score (their speed: tests/benchmarks/test_throughput.py), on the tasks and
-# seeds of cbirl-paper-fast: `cbirl` as there (the same jobs), `cbirl-bf16` with the reward's large matrix product
-# in bfloat16, and on acrobot (PPO) `cbirl-4envs`, 4 envs of 64-step rollouts: the same 256-step update batch.
-# Neither mode is bit-identical to `cbirl`, and neither runs in the paper suites.
+# seeds of cbirl-paper-fast as it first ran, on our experts' demonstrations: `cbirl` as there, `cbirl-bf16` with
+# the reward's large matrix product in bfloat16, and on acrobot (PPO) `cbirl-4envs`, 4 envs of 64-step rollouts:
+# the same 256-step update batch. Neither mode is bit-identical to `cbirl`, and neither runs in the paper suites.
 name: cbirl-fast-modes
-like: cbirl-paper-fast
+seeds: 5
+evaluation: {every: 10000, episodes: 20}
+tasks:
+  - {domain: mountain-car, budget: 100000, episode_end: termination,
+     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+  - {domain: acrobot, budget: 60000, episode_end: termination,
+     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
 algorithms:
   cbirl:
     params: &cbirl {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_scale: experiments, reset_progress: zero}

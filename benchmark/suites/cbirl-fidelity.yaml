@@ -6,16 +6,22 @@ name: cbirl-fidelity
 seeds: 5
 evaluation: {every: 10000, episodes: 20}
 tasks:
-  - {domain: mountain-car, budget: 100000, demonstrations: {trajectories: 1, subsample: 10}}
-  - {domain: mountain-car, budget: 100000, episode_end: termination, demonstrations: {trajectories: 1, subsample: 10}}
-  - {domain: mountain-car, budget: 100000, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+  - {domain: mountain-car, budget: 100000,
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10}}
   - {domain: mountain-car, budget: 100000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
-  - {domain: acrobot, budget: 60000, demonstrations: {trajectories: 1, subsample: 10}}
-  - {domain: acrobot, budget: 60000, episode_end: termination, demonstrations: {trajectories: 1, subsample: 10}}
-  - {domain: acrobot, budget: 60000, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10}}
+  - {domain: mountain-car, budget: 100000,
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+  - {domain: mountain-car, budget: 100000, episode_end: termination,
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+  - {domain: acrobot, budget: 60000,
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10}}
   - {domain: acrobot, budget: 60000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10}}
+  - {domain: acrobot, budget: 60000,
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+  - {domain: acrobot, budget: 60000, episode_end: termination,
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
 algorithms:
   cbirl:  # ours, on every task: alone under each task-level setting, and under both (tasks 3 and 7)
     params: &ours {mu: -0.1, hidden_size: 256, buffer_trajectories: 100}

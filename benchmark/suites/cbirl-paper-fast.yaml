@@ -1,16 +1,18 @@
 # The paper's two fast domains in the faithful mode: the settings of the authors' experiments code (README,
-# "Deviations"), one expert trajectory, every 10th state, 5 seeds, 20 evaluation episodes every 10,000 steps. The
+# "Deviations"), on demonstrations of the authors' own trained experts, one expert trajectory, every 10th state, 5
+# seeds, 20 evaluation episodes every 10,000 steps, every algorithm evaluated by its deterministic policy. The
 # paper's CB-IRL reached a final median scaled return of 0.948 (mountain-car) and 0.975 (acrobot) on its scale, its
 # GAIfO (here gaifo-paper) 0.392 and 0.667. Every learner-based baseline uses CB-IRL's learner and hyperparameters
-# of the domain, so that the rewards differ and nothing else; gaifo-paper uses tf2rl's DQN, as the paper did.
+# of the domain, so that the rewards differ and nothing else; gaifo-paper uses tf2rl's DQN and schedule, as the
+# paper did.
 name: cbirl-paper-fast
 seeds: 5
 evaluation: {every: 10000, episodes: 20}
 tasks:
   - {domain: mountain-car, budget: 100000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
   - {domain: acrobot, budget: 60000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
 algorithms:
   cbirl:
     params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_scale: experiments, reset_progress: zero}
@@ -44,6 +46,7 @@ algorithms:
         hyperparameters: &acrobot-ppo {n_steps: 256, gamma: 0.99, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}
   gaifo-paper:  # every expert state as 1-step pairs, tf2rl's settings (acrobot: D lr 1e-7, DQN lr 1e-4)
     demonstrations: {subsample: 1}
+    params: {disc_schedule: interleaved, disc_init: glorot}  # tf2rl's IRLTrainer and Keras' Dense
     per_domain:
       acrobot: {disc_lr: 1.0e-7, hyperparameters: {learning_rate: 1.0e-4}}
   gaifo:  # ours on CB-IRL's ten kept states and CB-IRL's learner

@@ -1,23 +1,24 @@
 # The paper, reproduced: its four domains at its budgets in the faithful mode (the settings of the authors'
-# experiments code; README, "Deviations"), one expert trajectory, every 10th state, 20 evaluation episodes every
-# 10,000 steps. CB-IRL and the cheap references with 5 seeds, the learner-based baselines with 3. Every
+# experiments code; README, "Deviations"), on demonstrations of the authors' own trained experts, one expert
+# trajectory, every 10th state, 20 evaluation episodes every 10,000 steps, 5 seeds of every algorithm (seed s
+# imitates trajectory s, whatever the algorithm), every algorithm evaluated by its deterministic policy. Every
 # learner-based baseline uses CB-IRL's learner and hyperparameters of the domain (shared policy/value layers of
 # 256-256 on lunar-lander and half-cheetah, as the authors' SB3 1.4 built net_arch [256, 256]); gaifo-paper uses
-# tf2rl's DQN, as the paper's GAIfO did. Hours of CPU per long-domain job: run it on a cluster (--executor ray) or
-# leave it running; reruns resume (reports/paper/ holds the finished jobs).
+# tf2rl's DQN and schedule, as the paper's GAIfO did. Hours of CPU per long-domain job: run it on a cluster
+# (--executor ray) or leave it running; reruns resume (reports/paper/ holds the finished jobs).
 name: paper
 seeds: 5
 evaluation: {every: 10000, episodes: 20}
 execution: {timeout: 14400}
 tasks:
   - {domain: mountain-car, budget: 100000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
   - {domain: acrobot, budget: 60000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
   - {domain: lunar-lander, budget: 1000000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
   - {domain: half-cheetah-discrete, budget: 1000000, episode_end: termination,
-     demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
+     expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
 algorithms:
   cbirl:
     # reset_progress: zero is the authors' clean code's; their experiments code's is first-step (README,
@@ -77,29 +78,24 @@ algorithms:
         reset_progress: first-step
         hyperparameters: &half-cheetah-ppo {learning_rate: 1.0e-4, ent_coef: 0.0}
   gaifo-paper:  # every expert state as 1-step pairs; half-cheetah: 10-step expert pairs against 1-step agent pairs
-    seeds: 3
     demonstrations: {subsample: 1}
+    params: {disc_schedule: interleaved, disc_init: glorot}  # tf2rl's IRLTrainer and Keras' Dense
     per_domain:
       acrobot: {disc_lr: 1.0e-7, hyperparameters: {learning_rate: 1.0e-4}}
       half-cheetah-discrete: {agent_stride: one, demonstrations: {subsample: 10}}
-  bco:  # every 10th state, like CB-IRL: a 10-step inverse model
-    seeds: 3
+  bco: {}  # every 10th state, like CB-IRL: a 10-step inverse model
   rl:  # the same learners on the environment's own reward
-    seeds: 3
     per_domain: &learners
       mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}
       acrobot: {learner: PPO, hyperparameters: *acrobot-ppo}
       lunar-lander: {learner: PPO, shared_layers: [256, 256], hyperparameters: *lunar-lander-ppo}
       half-cheetah-discrete: {learner: PPO, shared_layers: [256, 256], hyperparameters: *half-cheetah-ppo}
   gaifo:  # ours on CB-IRL's kept states and CB-IRL's learner
-    seeds: 3
     per_domain: *learners
   bco-k1:  # every expert state: the original BCO
-    seeds: 3
     algorithm: bco
     demonstrations: {subsample: 1}
   gail:  # privileged: the expert's actions in CB-IRL's kept states
-    seeds: 3
     per_domain: *learners
   bc: {}  # privileged: the expert's actions in CB-IRL's kept states
   random: {}
