@@ -106,3 +106,41 @@ def test_the_papers_gaifo_pairs_1_step_agent_pairs_when_asked(
         while not isinstance(env, StridedObservation):
             env = env.env
         assert env._history.maxlen == expected + 1
+
+
+def test_tf2rls_schedule_steps_the_discriminator_once_after_every_learner_update(
+    tmp_path: Path, chain_datasets: Path, built: list[GAIfO]
+) -> None:
+    """`interleaved`: as many discriminator steps as DQN gradient steps, one after each; `rounds` (imitation's):
+    `disc_updates` per round of 1000 env steps, so the counts differ and the test can tell them apart."""
+    job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=2500, horizon="horizon: 30, ", k=1)
+    counts = {}
+    for schedule in ("interleaved", "rounds"):
+        params = {"learner": "DQN", "disc_schedule": schedule, "hyperparameters": {"learning_starts": 100}}
+        assert run_job(Job(job.suite, {**job.spec, "params": params}), chain_datasets).status == "done"
+        trainer = built[-1].trainer
+        optimiser = trainer._disc_opt
+        steps = {int(optimiser.state[p]["step"]) for p in trainer._reward_net.parameters()}
+        counts[schedule] = (steps.pop(), trainer.gen_algo._n_updates)
+    assert counts["interleaved"][0] == counts["interleaved"][1] == (2500 - 100) // 4  # SB3's DQN: train_freq 4
+    assert counts["rounds"][0] == 2 * 2  # two rounds past the warm-up before the budget ends, 2 steps each
+
+
+def test_the_discriminator_starts_as_keras_dense_layers_when_asked() -> None:
+    from types import SimpleNamespace
+
+    import gymnasium as gym
+    from pydantic import ValidationError
+
+    from algorithms.gaifo import GAIfOParams
+
+    spaces = SimpleNamespace(observation_space=gym.spaces.Box(-1, 1, (4,)), action_space=gym.spaces.Discrete(3))
+    for init in ("glorot", "torch"):
+        net = GAIfO.discriminator(SimpleNamespace(params=GAIfOParams(disc_init=init)), spaces)
+        first, *_ = [m for m in net.modules() if isinstance(m, torch.nn.Linear)]
+        glorot_bound = (6 / (first.in_features + first.out_features)) ** 0.5  # torch's is 1 / sqrt(4) = 0.5
+        within = float(first.weight.abs().max()) <= glorot_bound
+        zero_biases = all(not m.bias.any() for m in net.modules() if isinstance(m, torch.nn.Linear))
+        assert within == zero_biases == (init == "glorot")
+    with pytest.raises(ValidationError, match="needs an off-policy learner"):
+        GAIfOParams.model_validate({"learner": "PPO", "disc_schedule": "interleaved"})

@@ -367,3 +367,20 @@ def test_rows_of_several_commits_say_why_they_stand_together_or_which_are_stale(
         "rows of 2 commits stand together: 3 jobs by code recorded as equivalent to it (reruns of some of them by this "
         "code matched bit for bit: benchmark/equivalent_code.json), so none needs a rerun"
     )
+
+
+def test_each_tasks_scale_is_read_back_from_its_own_rows() -> None:
+    """The authors' curve is drawn on the scale each task's rows were scaled with (our expert's or the authors'),
+    not on one per domain: two tasks of one domain with different references give their own back."""
+    returns = np.array([-200.0, -150.0, -110.0])
+    rows = pd.DataFrame(
+        {
+            "task": ["ours"] * 3 + ["authors"] * 3 + ["flat"] * 2,
+            "return": [*returns, *returns, -200.0, -200.0],
+            "scaled_return": [*((returns + 200) / 80.5), *((returns + 200) / 97.0), 0.0, 0.0],
+        }
+    )
+    found = report.scale_references(rows)
+    assert set(found) == {"ours", "authors"}  # a task whose rows all return the same tells nothing
+    np.testing.assert_allclose(found["ours"], (-200.0, -119.5))
+    np.testing.assert_allclose(found["authors"], (-200.0, -103.0))

@@ -86,6 +86,30 @@ def test_task_settings_name_the_task_and_enter_the_job(tmp_path: Path) -> None:
     assert job.spec["episode_end"] == "termination" and job.label.startswith("mountain-car n1 k10 authors termination")
 
 
+def test_the_authors_expert_is_a_named_task_setting_with_its_own_dataset(tmp_path: Path) -> None:
+    from benchmark import datasets
+    from benchmark.harness import run_job
+
+    path = tmp_path / "suite.yaml"
+    path.write_text(VALID.replace("  - domain: mountain-car\n", "  - domain: mountain-car\n    expert: authors\n"))
+    authors = next(j for j in load_suite(path).jobs if j.spec["algorithm"] == "random")
+    path.write_text(VALID)
+    ours = next(j for j in load_suite(path).jobs if j.spec["algorithm"] == "random")
+    assert authors.task == "mountain-car n1 k10 authors-expert"
+    assert authors.label == "mountain-car n1 k10 authors-expert random seed 0"
+    assert authors.spec["expert"] == "authors" and "expert" not in ours.spec  # the default leaves stored ids alone
+    assert authors.spec["dataset_sha256"] == datasets.load("mountain-car", expert="authors").digest
+    assert authors.spec["dataset_sha256"] != ours.spec["dataset_sha256"]
+    assert run_job(authors).status == "done"  # the harness loads the dataset the job names (its digest is checked)
+    assert problems(
+        tmp_path, VALID.replace("  - domain: mountain-car\n", "  - domain: mountain-car\n    expert: theirs\n")
+    ) == [f"{path}:6: tasks[0].expert: Input should be 'ours' or 'authors'"]
+    both = "  - domain: mountain-car\n    expert: authors\n    dataset: minari/x\n"
+    assert problems(tmp_path, VALID.replace("  - domain: mountain-car\n", both)) == [
+        f"{path}:6: tasks[0].expert: a task's own `dataset` has its own expert: give one of the two"
+    ]
+
+
 def test_an_algorithm_variant_runs_a_registered_algorithm_under_its_own_label(tmp_path: Path) -> None:
     path = tmp_path / "suite.yaml"
     path.write_text(VALID.replace("  random: {}", "  rl-a2c: {algorithm: rl, params: {learner: A2C}}"))
