@@ -21,16 +21,21 @@ from __future__ import annotations
 
 import tempfile
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Iterator, Mapping
+from functools import cached_property
 from typing import Any, Literal
 
 import gymnasium as gym
 import numpy as np
 import torch
+import torch.nn.functional as F
 from pydantic import Field, field_validator, model_validator
+from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
+from algorithms.lean_dqn import make_lean
+from algorithms.lean_policy import LeanAdam
 from algorithms.sb3 import LEARNERS, LearnerParams, learner_state, load_learner_state, make_learner, make_vec_env
 from benchmark.datasets import Demonstrations
 from benchmark.protocol import Algorithm, TrainingContext
@@ -183,6 +188,11 @@ def make_gail(
         def reward_test(self) -> Any:
             return self._log_d or super().reward_test
 
+        def train_disc(self, *, expert_samples: Any = None, gen_samples: Any = None) -> Mapping[str, float]:
+            if base is not None or expert_samples is None or self.demo_minibatch_size != self.demo_batch_size:
+                return super().train_disc(expert_samples=expert_samples, gen_samples=gen_samples)
+            return gail_discriminator_step(self, expert_samples, gen_samples)
+
     log_dir = tempfile.TemporaryDirectory(prefix="bench-adversarial-")
     round_steps = p.round_steps or (OFF_POLICY_ROUND_STEPS if off_policy(learner) else None)
     interleaved = p.disc_schedule == "interleaved"  # D samples the learner's replay buffer, not imitation's
@@ -195,6 +205,7 @@ def make_gail(
         gen_replay_buffer_capacity=round_steps if interleaved else p.disc_agent_buffer,
         reward_net=reward_net,
         n_disc_updates_per_round=p.disc_updates,
+        disc_opt_cls=LeanAdam,  # torch's Adam, the same arithmetic in fewer calls (algorithms/lean_policy.py)
         disc_opt_kwargs={"lr": p.disc_lr, "betas": tuple(p.disc_betas)},
         custom_logger=logger.configure(log_dir.name, format_strs=[]),
     )
@@ -203,7 +214,64 @@ def make_gail(
         # collected step would never be read: skip it (a third of tf2rl-style DQN's time).
         trainer.venv_wrapped.reward_fn = lambda obs, acts, next_obs, dones: np.zeros(len(obs), dtype=np.float32)
         learner.replay_buffer.reward_fn = batch_reward(trainer.reward_train)
+    if isinstance(learner, DQN):
+        make_lean(learner)  # SB3's DQN update, the same arithmetic in fewer calls (algorithms/lean_dqn.py)
     return trainer, log_dir
+
+
+def gail_discriminator_step(
+    trainer: Any, expert_samples: dict[str, np.ndarray], gen_samples: dict[str, np.ndarray] | None
+) -> Mapping[str, float]:
+    """imitation's GAIL.train_disc (imitation/algorithms/adversarial/common.py) on one minibatch of the whole batch,
+    with the same arithmetic on the same tensors, so the same weights: without what it does that GAIL's loss never
+    reads or our logger never writes (the generator's log-probabilities, the logger's accumulation and dump), and
+    with its statistics computed only when read (once a round). With tf2rl's schedule, one step per DQN update,
+    those were a fifth of a step's time. Written by hand because imitation has no lighter path.
+
+    Args:
+        trainer: imitation's GAIL trainer.
+        expert_samples: demo_batch_size expert transitions (obs, acts, next_obs, dones: NumPy arrays).
+        gen_samples: as many agent transitions, or None for a batch of imitation's replay buffer, as GAIL draws.
+
+    Returns:
+        imitation's discriminator statistics (disc_loss, disc_acc, ...)."""
+    from imitation.data import types
+
+    if gen_samples is None:
+        gen_samples = types.dataclass_quick_asdict(trainer._gen_replay_buffer.sample(trainer.demo_batch_size))
+    half = trainer.demo_batch_size
+    labels = np.concatenate([np.ones(half, dtype=int), np.zeros(half, dtype=int)])  # expert is one
+    batch = [np.concatenate([expert_samples[key], gen_samples[key]]) for key in ("obs", "acts", "next_obs", "dones")]
+    trainer._disc_opt.zero_grad()
+    logits = trainer._reward_net(*trainer.reward_train.preprocess(*batch))
+    labels_th = trainer._torchify_array(labels)
+    loss = F.binary_cross_entropy_with_logits(logits, labels_th.float())
+    loss.backward()
+    trainer._disc_opt.step()
+    trainer._disc_step += 1
+    return DiscriminatorStats(logits.detach(), labels_th, loss.detach())
+
+
+class DiscriminatorStats(Mapping[str, float]):
+    """imitation's compute_train_stats of one discriminator step, computed when first read."""
+
+    def __init__(self, logits: torch.Tensor, labels: torch.Tensor, loss: torch.Tensor) -> None:
+        self._inputs = (logits, labels, loss)
+
+    @cached_property
+    def _stats(self) -> Mapping[str, float]:
+        from imitation.algorithms.adversarial.common import compute_train_stats
+
+        return compute_train_stats(*self._inputs)
+
+    def __getitem__(self, key: str) -> float:
+        return self._stats[key]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._stats)
+
+    def __len__(self) -> int:
+        return len(self._stats)
 
 
 def batch_reward(reward_net: Any) -> Callable[..., torch.Tensor]:
@@ -253,25 +321,24 @@ def train_interleaved(
     of the learner's replay buffer and one of the expert's. The learner runs in rounds of `round_steps` only so
     that imitation's trajectory buffer is emptied (the replay buffer holds the samples) and the discriminator's
     losses are logged once a round."""
-    from imitation.util import networks
 
     learner = trainer.gen_algo
     learner_train = learner.train
-    last: dict[str, float] = {}
+    last: list[Mapping[str, float]] = []  # the last step's statistics, computed only if logged
 
     def train_then_discriminate(gradient_steps: int, batch_size: int) -> None:
+        # D is an MLP without dropout or batch norm, so training mode (imitation's networks.training) changes nothing
         for _ in range(gradient_steps):
             learner_train(1, batch_size)
-            with networks.training(trainer.reward_train):
-                agent = agent_batch(learner, trainer.demo_batch_size)
-                last.update(trainer.train_disc(expert_samples=expert_batch(), gen_samples=agent))
+            agent = agent_batch(learner, trainer.demo_batch_size)
+            last[:] = [trainer.train_disc(expert_samples=expert_batch(), gen_samples=agent)]
 
     learner.train = train_then_discriminate  # the instance's own: SB3's learn() calls self.train
     while True:  # imitation's train_gen, whose logger context would nest the discriminator's
         learner.learn(trainer.gen_train_timesteps, reset_num_timesteps=False, callback=trainer.gen_callback)
         trainer.venv_buffering.pop_trajectories()
         if last:
-            log_discriminator_stats(last, log)
+            log_discriminator_stats(last[0], log)
 
 
 def agent_batch(learner: Any, size: int) -> dict[str, np.ndarray]:
@@ -287,7 +354,7 @@ def agent_batch(learner: Any, size: int) -> dict[str, np.ndarray]:
     }
 
 
-def log_discriminator_stats(stats: dict[str, float], log: Callable[[str, float], None]) -> None:
+def log_discriminator_stats(stats: Mapping[str, float], log: Callable[[str, float], None]) -> None:
     log("discriminator/loss", stats["disc_loss"])
     log("discriminator/accuracy", stats["disc_acc"])
     log("discriminator/expert_accuracy", stats["disc_acc_expert"])

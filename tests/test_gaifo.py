@@ -144,3 +144,33 @@ def test_the_discriminator_starts_as_keras_dense_layers_when_asked() -> None:
         assert within == zero_biases == (init == "glorot")
     with pytest.raises(ValidationError, match="needs an off-policy learner"):
         GAIfOParams.model_validate({"learner": "PPO", "disc_schedule": "interleaved"})
+
+
+@pytest.mark.parametrize("schedule", ["rounds", "interleaved"])
+def test_the_lean_update_and_discriminator_step_are_sb3s_and_imitations_bit_for_bit(
+    schedule: str, tmp_path: Path, chain_datasets: Path, built: list[GAIfO], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """gaifo-paper's lean DQN (algorithms/lean_dqn.py), LeanAdam for D and the lean GAIL step against SB3's DQN,
+    torch's Adam and imitation's train_disc: the same rows, discriminator statistics and trained weights."""
+    from imitation.algorithms.adversarial.gail import GAIL
+
+    import algorithms.gaifo as gaifo
+    from algorithms.lean_policy import LeanAdam
+
+    job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=2000, horizon="horizon: 30, ", k=1)
+    params = {"disc_schedule": schedule, "hyperparameters": {"learning_starts": 500, "buffer_size": 5000}}
+    job = Job(job.suite, {**job.spec, "algorithm": "gaifo-paper", "params": params})
+    lean = run_job(job, chain_datasets)
+    assert isinstance(built[-1].trainer._disc_opt, LeanAdam)
+    assert isinstance(built[-1].trainer.gen_algo.policy.optimizer, LeanAdam)
+    lean_state = trained_state(built[-1])
+    monkeypatch.setattr(gaifo, "make_lean", lambda model: None)
+    monkeypatch.setattr(gaifo, "LeanAdam", torch.optim.Adam)
+    monkeypatch.setattr(
+        gaifo, "gail_discriminator_step", lambda t, e, g: GAIL.train_disc(t, expert_samples=e, gen_samples=g)
+    )
+    plain = run_job(job, chain_datasets)
+    assert type(built[-1].trainer._disc_opt) is torch.optim.Adam
+    assert [r["return"] for r in lean.rows] == [r["return"] for r in plain.rows]
+    assert lean.diagnostics == plain.diagnostics and len(lean.diagnostics) >= 8
+    assert torch.equal(lean_state, trained_state(built[-1]))

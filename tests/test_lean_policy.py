@@ -158,3 +158,30 @@ def test_the_copying_vec_env_steps_as_dummy_vec_env_and_keeps_each_steps_infos()
             assert a.keys() == b.keys() and all(np.array_equal(a[key], b[key]) for key in a)
     _, _, dones, infos = history[1][8]
     assert dones.all() and np.array_equal(infos[0]["terminal_observation"], [1.0])
+
+
+def test_the_lean_dqn_trains_sb3s_dqn_bit_for_bit_with_its_gradient_clipping() -> None:
+    """make_lean's DQN against SB3's on acrobot: 64-64, gradient clipping at 0.05 (so that it bites; gaifo-paper's tf2rl
+    setting never clips), a falling learning rate and a target copy every 100 updates: the same weights, Adam
+    moments and greedy actions."""
+    from stable_baselines3 import DQN
+
+    from algorithms.lean_dqn import make_lean
+
+    def trained(lean: bool) -> DQN:
+        env = DummyVecEnv([get_domain("acrobot").make])
+        kwargs = {"learning_starts": 200, "batch_size": 32, "target_update_interval": 100, "max_grad_norm": 0.05}
+        model = DQN("MlpPolicy", env, seed=0, device="cpu", learning_rate=lambda left: 1e-3 * left, **kwargs)
+        if lean:
+            make_lean(model)
+        model.learn(800)
+        return model
+
+    sb3, lean = trained(lean=False), trained(lean=True)
+    assert isinstance(lean.policy.optimizer, LeanAdam) and not isinstance(sb3.policy.optimizer, LeanAdam)
+    for (name, a), (_, b) in zip(sb3.policy.state_dict().items(), lean.policy.state_dict().items(), strict=True):
+        assert torch.equal(a, b), name
+    for a, b in zip(sb3.policy.optimizer.state.values(), lean.policy.optimizer.state.values(), strict=True):
+        assert all(torch.equal(a[key], b[key]) for key in a)
+    observations = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
+    assert np.array_equal(sb3.predict(observations, deterministic=True)[0], lean.predict(observations)[0])

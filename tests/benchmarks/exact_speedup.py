@@ -1,9 +1,11 @@
 """The exact speed-up, paired in one process: a shortened paper-suite job (tests/benchmarks/test_throughput.py's)
 trained with this checkout's SB3 glue and with SB3's own parts swapped back in (PPO's own rollout and update,
-ActorCriticPolicy and its Adam, RolloutBuffer, DummyVecEnv, nn.Module calls), in alternating rounds, so that the
-machine's drift hits both alike.
+ActorCriticPolicy and its Adam, RolloutBuffer, DummyVecEnv, nn.Module calls; for `gaifo-paper` SB3's DQN update
+and action choice, torch's Adam for the discriminator and imitation's train_disc), in alternating rounds, so that
+the machine's drift hits both alike.
 
     OMP_NUM_THREADS=1 python -m tests.benchmarks.exact_speedup half-cheetah-discrete rl [--rounds 5]
+    OMP_NUM_THREADS=1 python -m tests.benchmarks.exact_speedup mountain-car gaifo-paper --rounds 3
 
 Prints each round's training seconds, the median of each and their ratio, the median of the rounds' own ratios
 (robust to the machine's drift), and fails unless every round of both gave the same rows and diagnostics bit for
@@ -16,9 +18,11 @@ import argparse
 import contextlib
 import statistics
 from collections.abc import Iterator
+from typing import Any
 from unittest import mock
 
 import pandas as pd
+import torch
 from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.buffers import RolloutBuffer
 from stable_baselines3.common.policies import ActorCriticPolicy
@@ -41,8 +45,17 @@ def sb3_as_released() -> Iterator[None]:
         mock.patch("algorithms.sb3.CopyingRolloutBuffer", RolloutBuffer),
         mock.patch("algorithms.sb3.CopyingDummyVecEnv", DummyVecEnv),
         mock.patch("algorithms.sb3.run_layers", lambda module, x: nn.Module.__call__(module, x)),
+        mock.patch("algorithms.gaifo.make_lean", lambda model: None),
+        mock.patch("algorithms.gaifo.LeanAdam", torch.optim.Adam),
+        mock.patch("algorithms.gaifo.gail_discriminator_step", imitations_discriminator_step),
     ):
         yield
+
+
+def imitations_discriminator_step(trainer: Any, expert: dict[str, Any], agent: dict[str, Any] | None) -> Any:
+    from imitation.algorithms.adversarial.gail import GAIL
+
+    return GAIL.train_disc(trainer, expert_samples=expert, gen_samples=agent)
 
 
 def same(a: JobOutcome, b: JobOutcome) -> bool:
@@ -55,7 +68,7 @@ def same(a: JobOutcome, b: JobOutcome) -> bool:
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("domain", choices=sorted(BUDGETS))
-    parser.add_argument("algorithm", choices=("rl", "cbirl"))
+    parser.add_argument("algorithm", choices=("rl", "cbirl", "gaifo-paper"))
     parser.add_argument("--rounds", type=int, default=5)
     args = parser.parse_args()
     job = shortened_job(args.domain, args.algorithm)

@@ -35,7 +35,7 @@ def variant(params: dict[str, Any], name: str) -> dict[str, Any]:
 
 
 def shortened_job(domain: str, algorithm: str) -> Job:
-    registered = "rl" if algorithm == "rl" else "cbirl"
+    registered = algorithm if algorithm in ("rl", "gaifo-paper") else "cbirl"
     job = next(
         j
         for j in load_suite("paper").jobs
