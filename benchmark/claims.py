@@ -8,18 +8,20 @@ The claims (abstract, section 5 and conclusion of the paper):
     5. Where CB-IRL learns near-optimally, imitation at the action level can no longer learn (the paper's GAIfO;
        we add bco and bc*, which the paper did not run).
 
-The rules are written out, so that a reader can disagree with them and not with the arithmetic: near-optimal is a
-final IQM over seeds of at least NEAR_OPTIMAL; "better" needs the 95% interval of IQM(cbirl) - IQM(rival) above 0
-(seeds resampled on each side); more stable is a smaller interquartile range of run scores and no larger share of
-collapses, a collapse being a run whose evaluation falls below COLLAPSED after it first reached REACHED; "can no
-longer learn" is a final IQM below COLLAPSED. Only the paper's setting counts: per domain the one task of one
-trajectory at every 10th state that CB-IRL ran (a domain with several such tasks, as in an ablation suite, is left
-out). The rival is `gaifo-paper` (the paper's GAIfO, which saw every state, every 10th on half-cheetah-discrete)
-where it ran, else `gaifo`.
+The rules are written out (RULES, printed under a report's claim table), so that a reader can disagree with them
+and not with the arithmetic. Each claim is judged on each domain (claim 5: each method) it names, and its verdict
+says on how many: *holds* on all of them, *partly* on some, *does not hold* on none where it fails on at least one,
+*cannot tell* on none where the rest are undecided. A domain is undecided where either side has fewer than
+FEWEST_RUNS runs (no interval and no verdict from fewer: statistics.MIN_RUNS_INTERVAL, the report's own rule), was
+not run, or its interval spans 0. Only the paper's setting counts: per domain the one task of one trajectory at
+every 10th state that CB-IRL ran (a domain with several such tasks, as in an ablation suite, is left out). The
+rival is `gaifo-paper` (the paper's GAIfO, which saw every state, every 10th on half-cheetah-discrete) where it
+ran, else `gaifo`.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,18 +32,32 @@ from benchmark import statistics
 NEAR_OPTIMAL = 0.85
 COLLAPSED = 0.5
 REACHED = statistics.THRESHOLD
-FEWEST_SEEDS = 3
-PAPER_DOMAINS = 4
-CANNOT_TELL = "cannot tell with these runs"
+FEWEST_RUNS = statistics.MIN_RUNS_INTERVAL
+PAPER_DOMAINS = ("mountain-car", "acrobot", "lunar-lander", "half-cheetah-discrete")
+CLEAREST = "half-cheetah-discrete"  # where the paper makes claims 4 and 5 (sections 5 and 6)
+ACTION_LEVEL = ("bco", "bc")  # with the rival: the action-level imitation of claim 5
+CANNOT_TELL = "cannot tell"
 STATEMENTS = {
     1: f"CB-IRL learns a near-optimal policy (final IQM ≥ {NEAR_OPTIMAL}) on the paper's four domains from one "
     "tenth of one expert trajectory",
     2: "CB-IRL mostly performs better than GAIfO ({rival}), {seen}",
     3: "CB-IRL learns more stably than GAIfO ({rival}): a smaller spread of run scores, and fewer runs that fall "
     f"below {COLLAPSED} after first reaching {REACHED}",
-    4: "The difference to GAIfO is clearest on half-cheetah-discrete",
-    5: f"Where CB-IRL is near-optimal, imitation at the action level can no longer learn (final IQM below "
-    f"{COLLAPSED}; the paper's GAIfO, and bco and bc*, which it did not run)",
+    4: f"The difference to GAIfO is clearest on {CLEAREST}",
+    5: f"On {CLEAREST}, where CB-IRL is near-optimal, imitation at the action level can no longer learn (final "
+    f"IQM below {COLLAPSED}; the paper's GAIfO, and bco and bc*, which it did not run)",
+}
+RULES = {
+    1: f"holds on a domain where CB-IRL's final IQM is at least {NEAR_OPTIMAL}",
+    2: "holds on a domain where the 95% bootstrap interval of IQM(cbirl) - IQM(rival) lies above 0 (each side's "
+    "runs resampled alone), fails where it lies below 0",
+    3: "holds on a domain where CB-IRL's interquartile range of run scores is no larger than the rival's and, where "
+    f"both have runs that reached {REACHED}, its share of those that then fell below {COLLAPSED} is no larger (a "
+    "method that never reached it has no collapse count)",
+    4: f"holds against another domain where the 95% bootstrap interval of the difference on {CLEAREST} minus the "
+    "difference there lies above 0, fails where it lies below 0",
+    5: f"holds for a method whose final IQM on {CLEAREST} is below {COLLAPSED} where CB-IRL's is at least "
+    f"{NEAR_OPTIMAL}; fails for each where CB-IRL's is not",
 }
 
 
@@ -51,6 +67,20 @@ class Claim:
     claim: str
     evidence: str
     verdict: str  # holds, partly, does not hold, or cannot tell
+    tally: str  # on how many of the domains (methods) it names, e.g. "3 of 4 domains, 1 cannot tell"
+    rule: str
+
+
+Outcome = bool | None  # holds, fails, or undecided on one domain (method)
+
+
+def verdict(outcomes: list[Outcome], unit: str = "domains") -> tuple[str, str]:
+    """(verdict, tally) of a claim from its outcome on each domain (or method) it names."""
+    held, failed = outcomes.count(True), outcomes.count(False)
+    undecided = len(outcomes) - held - failed
+    word = "holds" if held == len(outcomes) else "partly" if held else "does not hold" if failed else CANNOT_TELL
+    tally = f"{held} of {len(outcomes)} {unit}" + (f", {undecided} cannot tell" if undecided else "")
+    return word, tally
 
 
 def paper_tasks(rows: pd.DataFrame) -> dict[str, str]:
@@ -60,23 +90,35 @@ def paper_tasks(rows: pd.DataFrame) -> dict[str, str]:
     return {domain: names[0] for domain, names in tasks.items() if len(names) == 1}
 
 
-def iqm_difference(x: np.ndarray, y: np.ndarray, reps: int, seed: int) -> tuple[float, float, float]:
-    """IQM(x) - IQM(y) of two sets of run scores (shapes (runs,)), with a 95% percentile bootstrap interval.
+def bootstrap(
+    statistic: Callable[..., float], samples: list[np.ndarray], reps: int, seed: int
+) -> tuple[float, float, float]:
+    """A statistic of independent sets of run scores, with a 95% percentile bootstrap interval.
 
-    The runs are independent (different algorithms, seeds not paired), so each side is resampled alone.
+    The runs are independent (different algorithms or domains, seeds not paired), so each set is resampled alone.
 
     Args:
-        x: the first algorithm's run scores.
-        y: the second algorithm's run scores.
+        statistic: of the sets, in order, e.g. IQM(x) - IQM(y).
+        samples: the sets of run scores, each of shape (runs,).
         reps: bootstrap resamples.
         seed: seed of the resampling, so that a report renders the same interval every time.
 
     Returns:
-        (difference, lower, upper) of the 95% interval."""
+        (statistic, lower, upper) of the 95% interval."""
     rng = np.random.default_rng(seed)
-    draws = [statistics.iqm(rng.choice(x, len(x))) - statistics.iqm(rng.choice(y, len(y))) for _ in range(reps)]
+    draws = [statistic(*(rng.choice(x, len(x)) for x in samples)) for _ in range(reps)]
     lower, upper = np.quantile(draws, [0.025, 0.975])
-    return float(statistics.iqm(x) - statistics.iqm(y)), float(lower), float(upper)
+    return float(statistic(*samples)), float(lower), float(upper)
+
+
+def iqm_difference(x: np.ndarray, y: np.ndarray, reps: int, seed: int) -> tuple[float, float, float]:
+    """IQM(x) - IQM(y) of two independent sets of run scores (shapes (runs,)), with its 95% bootstrap interval."""
+    return bootstrap(lambda a, b: statistics.iqm(a) - statistics.iqm(b), [x, y], reps, seed)
+
+
+def _sign(lower: float, upper: float) -> Outcome:
+    """Holds where an interval lies above 0, fails where below, undecided where it spans 0."""
+    return True if lower > 0 else False if upper < 0 else None
 
 
 def collapses(rows: pd.DataFrame) -> tuple[int, int]:
@@ -92,19 +134,8 @@ def collapses(rows: pd.DataFrame) -> tuple[int, int]:
     return collapsed, reached
 
 
-def _seeds(count: int) -> str:
-    return f"{count} seed" if count == 1 else f"{count} seeds"
-
-
-def _share(counts: tuple[int, int]) -> float:
-    return counts[0] / counts[1] if counts[1] else 0.0
-
-
-def _verdict(results: list[bool], runs: list[int]) -> str:
-    """The verdict of a claim judged on each of `results`, from sets of `runs` seeds each."""
-    if min(runs) < FEWEST_SEEDS:
-        return CANNOT_TELL
-    return "holds" if all(results) else ("partly" if any(results) else "does not hold")
+def _runs(count: int) -> str:
+    return f"{count} run" if count == 1 else f"{count} runs"
 
 
 def states_seen(subsample: pd.Series) -> str:
@@ -129,71 +160,91 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
     rows = rows[rows["task"].isin(tasks.values())]
     scores = statistics.run_scores(rows)
     rival = "gaifo-paper" if (scores["algorithm"] == "gaifo-paper").any() else "gaifo"
-    domain_of = {task: domain for domain, task in tasks.items()}
-    scores["domain"] = scores["task"].map(domain_of)
-    domains = sorted(tasks)
+    scores["domain"] = scores["task"].map({task: domain for domain, task in tasks.items()})
 
     def runs(algorithm: str, domain: str) -> np.ndarray:
-        own = scores[(scores["algorithm"] == algorithm) & (scores["domain"] == domain)]
-        return own["score"].to_numpy()
+        return scores.loc[(scores["algorithm"] == algorithm) & (scores["domain"] == domain), "score"].to_numpy()
 
-    def episodes(algorithm: str, domain: str) -> pd.DataFrame:
-        return rows[(rows["algorithm"] == algorithm) & (rows["task"] == tasks[domain])]
+    def enough(*algorithms: str, domain: str) -> bool:
+        return all(len(runs(a, domain)) >= FEWEST_RUNS for a in algorithms)
 
-    cbirl_iqm = {domain: statistics.iqm(runs("cbirl", domain)) for domain in domains}
-    evidence = "; ".join(f"{d} {cbirl_iqm[d]:.2f} ({_seeds(len(runs('cbirl', d)))})" for d in domains)
-    verdict = _verdict([cbirl_iqm[d] >= NEAR_OPTIMAL for d in domains], [len(runs("cbirl", d)) for d in domains])
-    if verdict == "holds" and len(domains) < PAPER_DOMAINS:
-        verdict = f"holds on the {len(domains)} of {PAPER_DOMAINS} domains run"
-    claims = [Claim(1, STATEMENTS[1], evidence, verdict)]
+    def claim(number: int, evidence: list[str], outcomes: list[Outcome], unit: str = "domains", **names: str) -> Claim:
+        word, tally = verdict(outcomes, unit)
+        return Claim(number, STATEMENTS[number].format(**names), "; ".join(evidence), word, tally, RULES[number])
 
-    compared = [d for d in domains if len(runs(rival, d))]
-    differences = {d: iqm_difference(runs("cbirl", d), runs(rival, d), reps, seed) for d in compared}
-    seeds = [min(len(runs("cbirl", d)), len(runs(rival, d))) for d in compared]
-    if differences:
-        better = [lower > 0 for _, lower, _ in differences.values()]
-        worse = [upper < 0 for _, _, upper in differences.values()]
-        if min(seeds) < FEWEST_SEEDS:
-            verdict = CANNOT_TELL
-        elif sum(better) > len(better) / 2:
-            verdict = "holds"
-        elif any(better):
-            verdict = "partly"
+    # 1: near-optimal on each of the paper's four domains
+    evidence, outcomes = [], []
+    for d in PAPER_DOMAINS:
+        values = runs("cbirl", d)
+        evidence.append(f"{d} {statistics.iqm(values):.2f} ({_runs(len(values))})" if len(values) else f"{d} not run")
+        outcomes.append(bool(statistics.iqm(values) >= NEAR_OPTIMAL) if enough("cbirl", domain=d) else None)
+    found = [claim(1, evidence, outcomes)]
+    if not (scores["algorithm"] == rival).any():
+        return found
+
+    # 2: better than the rival on each domain, by the interval of the IQMs' difference
+    differences = {d: iqm_difference(runs("cbirl", d), runs(rival, d), reps, seed) for d in PAPER_DOMAINS
+                   if enough("cbirl", rival, domain=d)}  # fmt: skip
+    evidence = []
+    for d in PAPER_DOMAINS:
+        mine, theirs = runs("cbirl", d), runs(rival, d)
+        if d in differences:
+            point, lower, upper = differences[d]
+            evidence.append(f"{d} {point:+.2f} [{lower:+.2f}, {upper:+.2f}]")
+        elif len(mine) and len(theirs):
+            point = statistics.iqm(mine) - statistics.iqm(theirs)
+            evidence.append(f"{d} {point:+.2f} ({_runs(len(mine))} vs {_runs(len(theirs))}: no interval)")
+    outcomes = [_sign(*differences[d][1:]) if d in differences else None for d in PAPER_DOMAINS]
+    seen = states_seen(rows.loc[rows["algorithm"] == rival].groupby("domain")["subsample"].first())
+    found.append(claim(2, [f"IQM(cbirl) - IQM({rival}), 95% CI: " + "; ".join(evidence)], outcomes, rival=rival,
+                       seen=seen))  # fmt: skip
+
+    # 3: a smaller spread of run scores, and no larger share of collapses where both reached the threshold
+    evidence, outcomes = [], []
+    for d in PAPER_DOMAINS:
+        if not enough("cbirl", rival, domain=d):
+            outcomes.append(None)
+            continue
+        spread = [float(np.subtract(*np.quantile(runs(a, d), [0.75, 0.25]))) for a in ("cbirl", rival)]
+        counts = [collapses(rows[(rows["algorithm"] == a) & (rows["task"] == tasks[d])]) for a in ("cbirl", rival)]
+        fell = [f"{c} of {r}" if r else f"never reached {REACHED}" for c, r in counts]
+        evidence.append(f"{d}: IQR of run scores {spread[0]:.2f} vs {spread[1]:.2f}; collapsed {fell[0]} vs {fell[1]}")
+        both_reached = all(r for _, r in counts)
+        fewer = not both_reached or counts[0][0] / counts[0][1] <= counts[1][0] / counts[1][1]
+        outcomes.append(spread[0] <= spread[1] and fewer)
+    found.append(claim(3, evidence or [f"no domain with {FEWEST_RUNS} runs of both"], outcomes, rival=rival))
+
+    # 4: the difference on half-cheetah-discrete larger than on each other domain, by the interval of the gap
+    others = [d for d in PAPER_DOMAINS if d != CLEAREST]
+    evidence, outcomes = [], []
+    if CLEAREST in differences:
+        evidence.append(f"{CLEAREST} {differences[CLEAREST][0]:+.2f}")
+    for d in others:
+        if CLEAREST in differences and d in differences:
+            sets = [runs("cbirl", CLEAREST), runs(rival, CLEAREST), runs("cbirl", d), runs(rival, d)]
+            gap = bootstrap(lambda a, b, c, e: statistics.iqm(a) - statistics.iqm(b) - statistics.iqm(c)
+                            + statistics.iqm(e), sets, reps, seed)  # fmt: skip
+            evidence.append(f"minus {d}'s {differences[d][0]:+.2f}: {gap[0]:+.2f} [{gap[1]:+.2f}, {gap[2]:+.2f}]")
+            outcomes.append(_sign(*gap[1:]))
         else:
-            verdict = "does not hold" if any(worse) else CANNOT_TELL
-        evidence = f"IQM(cbirl) - IQM({rival}), 95% CI: " + "; ".join(
-            f"{d} {point:+.2f} [{lower:+.2f}, {upper:+.2f}]" for d, (point, lower, upper) in differences.items()
-        )
-        seen = states_seen(rows.loc[rows["algorithm"] == rival].groupby("domain")["subsample"].first())
-        claims.append(Claim(2, STATEMENTS[2].format(rival=rival, seen=seen), evidence, verdict))
+            outcomes.append(None)
+    if CLEAREST not in differences:
+        evidence.append(f"{CLEAREST} needs {FEWEST_RUNS} runs of cbirl and {rival}")
+    found.append(claim(4, evidence, outcomes, "other domains"))
 
-        lines, steadier = [], []
-        for domain in compared:
-            spread = [np.subtract(*np.quantile(runs(a, domain), [0.75, 0.25])) for a in ("cbirl", rival)]
-            mine, theirs = collapses(episodes("cbirl", domain)), collapses(episodes(rival, domain))
-            lines.append(
-                f"{domain}: IQR of run scores {spread[0]:.2f} vs {spread[1]:.2f}; collapsed {mine[0]} of "
-                f"{mine[1]} vs {theirs[0]} of {theirs[1]}"
-            )
-            steadier.append(spread[0] <= spread[1] and _share(mine) <= _share(theirs))
-        claims.append(Claim(3, STATEMENTS[3].format(rival=rival), "; ".join(lines), _verdict(steadier, seeds)))
-
-    if "half-cheetah-discrete" in differences and len(differences) > 1:
-        ranked = sorted(differences, key=lambda d: -differences[d][0])
-        evidence = "; ".join(f"{d} {differences[d][0]:+.2f}" for d in ranked)
-        verdict = _verdict([ranked[0] == "half-cheetah-discrete"], seeds)
-        claims.append(Claim(4, STATEMENTS[4], evidence, verdict))
+    # 5: on half-cheetah-discrete, CB-IRL near-optimal and each action-level method below COLLAPSED
+    mine = runs("cbirl", CLEAREST)
+    methods = [m for m in (rival, *ACTION_LEVEL) if len(runs(m, CLEAREST))]
+    if not len(mine) or not methods:
+        evidence, outcomes = [f"{CLEAREST}: needs runs of cbirl and of {rival}, bco or bc"], [None]
     else:
-        evidence = "half-cheetah-discrete and another domain need runs of both"
-        claims.append(Claim(4, STATEMENTS[4], evidence, CANNOT_TELL))
-
-    lines, fail, counts = [], [], []
-    for domain in (d for d in domains if cbirl_iqm[d] >= NEAR_OPTIMAL):
-        for algorithm in (rival, "bco", "bc"):
-            if len(values := runs(algorithm, domain)):
-                lines.append(f"{domain} {algorithm}{'*' if algorithm == 'bc' else ''} {statistics.iqm(values):.2f}")
-                fail.append(statistics.iqm(values) < COLLAPSED)
-                counts.append(len(values))
-    if lines:
-        claims.append(Claim(5, STATEMENTS[5], "; ".join(lines), _verdict(fail, counts)))
-    return claims
+        near = statistics.iqm(mine) >= NEAR_OPTIMAL
+        evidence = [f"{CLEAREST}: cbirl {statistics.iqm(mine):.2f} ({_runs(len(mine))})"]
+        outcomes = []
+        for m in methods:
+            values = runs(m, CLEAREST)
+            evidence.append(f"{m}{'*' if m == 'bc' else ''} {statistics.iqm(values):.2f} ({_runs(len(values))})")
+            decided = enough("cbirl", m, domain=CLEAREST)
+            outcomes.append(bool(near and statistics.iqm(values) < COLLAPSED) if decided else None)
+    found.append(claim(5, evidence, outcomes, "methods"))
+    return found

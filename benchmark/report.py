@@ -524,7 +524,7 @@ def render(report: Report, out: Path) -> list[Path]:
         "iqm_cell": iqm_cell,
         "min_runs_interval": statistics.MIN_RUNS_INTERVAL,
         "steps": steps,
-        "fewest_seeds": claims.FEWEST_SEEDS,
+        "fewest_runs": claims.FEWEST_RUNS,
         "collapsed": claims.COLLAPSED,
     }
     written = []

@@ -37,37 +37,71 @@ def by_number(found: list[claims.Claim]) -> dict[int, claims.Claim]:
 
 GOOD = [[0.2, 0.9, 1.0]] * 2 + [[0.3, 0.95, 0.98]] * 2 + [[0.1, 0.92, 0.97]]
 UNSTABLE = [[0.9, 0.1, 0.2], [0.95, 0.3, 0.6], [0.2, 0.4, 0.5], [0.9, 0.2, 0.1], [0.1, 0.3, 0.4]]
+NEVER = [[0.1, 0.2, 0.1 + 0.01 * seed] for seed in range(5)]  # never reaches the threshold
+DOMAINS = claims.PAPER_DOMAINS
 
 
-def test_cbirl_near_optimal_and_better_than_a_collapsing_gaifo_holds() -> None:
-    rows = pd.concat(
-        [runs_of(d, "cbirl", GOOD) for d in ("acrobot", "mountain-car")]
-        + [runs_of(d, "gaifo-paper", UNSTABLE, subsample=1) for d in ("acrobot", "mountain-car")]
-    )
+def rival_runs(domain: str, curves: list[list[float]], algorithm: str = "gaifo-paper") -> pd.DataFrame:
+    """The paper's GAIfO: every state, every 10th on half-cheetah-discrete."""
+    return runs_of(domain, algorithm, curves, subsample=10 if domain == claims.CLEAREST else 1)
+
+
+def test_cbirl_near_optimal_and_better_than_a_collapsing_gaifo_on_every_domain_holds() -> None:
+    rows = pd.concat([runs_of(d, "cbirl", GOOD) for d in DOMAINS] + [rival_runs(d, UNSTABLE) for d in DOMAINS])
     found = by_number(claims.evaluate(rows, reps=200))
-    assert found[1].verdict == "holds on the 2 of 4 domains run"
-    assert found[2].verdict == "holds" and found[2].claim.endswith("(gaifo-paper), which saw every state")
-    assert found[3].verdict == "holds"
+    assert (found[1].verdict, found[1].tally) == ("holds", "4 of 4 domains")
+    assert (found[2].verdict, found[2].tally) == ("holds", "4 of 4 domains")
+    assert found[2].claim.endswith("which saw every state on acrobot, lunar-lander, mountain-car; the same states on "
+                                   "half-cheetah-discrete")  # fmt: skip
+    assert (found[3].verdict, found[3].tally) == ("holds", "4 of 4 domains")
     assert "collapsed 0 of 5 vs 3 of 3" in found[3].evidence  # seeds 0, 1 and 3 reached 0.9, then fell below 0.5
-    assert found[4].verdict == claims.CANNOT_TELL  # no half-cheetah-discrete runs
-    assert found[5].verdict == "holds"
+    # the same difference everywhere: half-cheetah's is not the clearest, and the gaps' intervals say so
+    assert (found[4].verdict, found[4].tally) == (claims.CANNOT_TELL, "0 of 3 other domains, 3 cannot tell")
+    assert (found[5].verdict, found[5].tally) == ("holds", "1 of 1 methods")
+    assert [c.rule for c in found.values()] == [claims.RULES[n] for n in range(1, 6)]
 
 
-def test_a_worse_cbirl_does_not_hold_and_few_seeds_cannot_tell() -> None:
+def test_holds_needs_every_named_domain_and_the_verdict_says_on_how_many() -> None:
+    two = pd.concat([runs_of(d, "cbirl", GOOD) for d in ("acrobot", "mountain-car")])
+    found = by_number(claims.evaluate(two, reps=200))
+    assert (found[1].verdict, found[1].tally) == ("partly", "2 of 4 domains, 2 cannot tell")  # 2 not run
+    assert found[1].evidence.endswith("half-cheetah-discrete not run")
+    assert set(found) == {1}  # no rival ran: nothing to compare with
+    one = pd.concat([runs_of("mountain-car", "cbirl", GOOD)] + [runs_of(d, "cbirl", UNSTABLE) for d in DOMAINS[1:]])
+    assert by_number(claims.evaluate(one, reps=200))[1].tally == "1 of 4 domains"
+    assert by_number(claims.evaluate(one, reps=200))[1].verdict == "partly"
+    none = pd.concat([runs_of(d, "cbirl", UNSTABLE) for d in DOMAINS])
+    assert by_number(claims.evaluate(none, reps=200))[1].verdict == "does not hold"
+
+
+@pytest.mark.parametrize("count", [1, 4])
+def test_fewer_than_five_runs_a_side_give_no_interval_and_no_verdict(count: int) -> None:
+    rows = pd.concat([runs_of("acrobot", "cbirl", GOOD[:count]), rival_runs("acrobot", UNSTABLE[:count])])
+    found = by_number(claims.evaluate(rows, reps=200))
+    assert {c.verdict for c in found.values()} == {claims.CANNOT_TELL}
+    assert f"({count} run{'s' if count > 1 else ''} vs {count} run{'s' if count > 1 else ''}: no interval)" in (
+        found[2].evidence
+    )
+    assert "[" not in found[2].evidence
+
+
+def test_a_worse_cbirl_does_not_hold_and_an_interval_spanning_zero_cannot_tell() -> None:
     rows = pd.concat([runs_of("acrobot", "cbirl", UNSTABLE), runs_of("acrobot", "gaifo", GOOD)])
     found = by_number(claims.evaluate(rows, reps=200))
     assert found[1].verdict == "does not hold"
     # no gaifo-paper: ours is the rival, and it saw what CB-IRL saw
     assert found[2].verdict == "does not hold" and found[2].claim.endswith("(gaifo), which saw the same states")
-    assert 5 not in found  # cbirl is not near-optimal anywhere: nothing to compare action-level imitation with
-
     close = [[0.5, 0.6, 0.55 + 0.1 * (seed % 3)] for seed in range(5)]
     slightly_better = [[0.5, 0.6, 0.6 + 0.1 * (seed % 3)] for seed in range(5)]
     rows = pd.concat([runs_of("acrobot", "cbirl", slightly_better), runs_of("acrobot", "gaifo", close)])
     assert by_number(claims.evaluate(rows, reps=200))[2].verdict == claims.CANNOT_TELL  # its interval spans 0
 
-    two_seeds = pd.concat([runs_of("acrobot", "cbirl", GOOD[:2]), runs_of("acrobot", "gaifo", UNSTABLE[:2])])
-    assert {c.verdict for c in claims.evaluate(two_seeds, reps=200)} == {claims.CANNOT_TELL}
+
+def test_a_method_that_never_reached_the_threshold_has_no_collapse_count() -> None:
+    rows = pd.concat([runs_of("acrobot", "cbirl", GOOD), rival_runs("acrobot", NEVER)])
+    found = by_number(claims.evaluate(rows, reps=200))
+    assert "collapsed 0 of 5 vs never reached 0.9" in found[3].evidence
+    assert "of 0" not in found[3].evidence
 
 
 def test_claim_2_says_per_domain_what_the_rival_saw_where_the_domains_differ() -> None:
@@ -78,24 +112,53 @@ def test_claim_2_says_per_domain_what_the_rival_saw_where_the_domains_differ() -
     assert claims.states_seen(pd.Series({"acrobot": 5})) == "which saw every 5th state"
 
 
-def test_half_cheetah_must_show_the_largest_difference() -> None:
+def test_half_cheetah_must_show_the_largest_difference_by_its_intervals() -> None:
     middling = [[0.5, 0.6, 0.6 + 0.01 * seed] for seed in range(5)]
+    collapsed = [[0.5, 0.2, 0.1 + 0.01 * seed] for seed in range(5)]
+    others = [d for d in DOMAINS if d != claims.CLEAREST]
     rows = pd.concat(
-        [
-            runs_of("acrobot", "cbirl", GOOD),
-            runs_of("acrobot", "gaifo", middling),
-            runs_of("half-cheetah-discrete", "cbirl", GOOD),
-            runs_of("half-cheetah-discrete", "gaifo", UNSTABLE),
-        ]
+        [runs_of(d, "cbirl", GOOD) for d in DOMAINS]
+        + [rival_runs(d, middling) for d in others]
+        + [rival_runs(claims.CLEAREST, collapsed)]
     )
     found = by_number(claims.evaluate(rows, reps=200))
-    assert found[4].verdict == "holds"
-    assert found[4].evidence.startswith("half-cheetah-discrete")
-    assert found[5].verdict == "partly"  # gaifo still learns acrobot (0.62), not half-cheetah
-    swapped = rows.assign(
-        domain=rows["domain"].map({"acrobot": "half-cheetah-discrete", "half-cheetah-discrete": "acrobot"})
+    assert (found[4].verdict, found[4].tally) == ("holds", "3 of 3 other domains")
+    assert found[4].evidence.startswith("half-cheetah-discrete +0.8")
+    swapped = rows.assign(domain=rows["domain"].map({"acrobot": claims.CLEAREST, claims.CLEAREST: "acrobot"}))
+    swapped_found = by_number(claims.evaluate(swapped, reps=200))[4]
+    # fails against acrobot, the same difference as the two others
+    assert (swapped_found.verdict, swapped_found.tally) == ("does not hold", "0 of 3 other domains, 2 cannot tell")
+
+    # half-cheetah's point difference is the largest (by 0.02), but its runs are too spread for the gap to show
+    spread = [[0.5, 0.5, final] for final in (0.0, 0.9, 0.1, 0.8, 0.05)]
+    steady = [[0.5, 0.5, final] for final in (0.3, 0.35, 0.4, 0.3, 0.35)]
+    rows = pd.concat(
+        [runs_of(d, "cbirl", GOOD) for d in DOMAINS]
+        + [rival_runs(d, steady) for d in others]
+        + [rival_runs(claims.CLEAREST, spread)]
     )
-    assert by_number(claims.evaluate(swapped, reps=200))[4].verdict == "does not hold"
+    found = by_number(claims.evaluate(rows, reps=200))
+    difference = {
+        d: float(part.split()[0])
+        for d, part in (p.split(" ", 1) for p in found[2].evidence.split(": ", 1)[1].split("; "))
+    }
+    assert max(difference, key=difference.get) == claims.CLEAREST
+    assert found[4].verdict == claims.CANNOT_TELL
+
+
+def test_claim_5_is_judged_on_half_cheetah_where_the_paper_makes_it() -> None:
+    rows = pd.concat([runs_of("mountain-car", "cbirl", GOOD), rival_runs("mountain-car", NEVER)])
+    found = by_number(claims.evaluate(rows, reps=200))
+    assert (found[5].verdict, found[5].tally) == (claims.CANNOT_TELL, "0 of 1 methods, 1 cannot tell")
+    rows = pd.concat(
+        [runs_of(claims.CLEAREST, "cbirl", GOOD), rival_runs(claims.CLEAREST, NEVER)]
+        + [runs_of(claims.CLEAREST, m, curves) for m, curves in (("bco", GOOD), ("bc", NEVER[:3]))]
+    )
+    found = by_number(claims.evaluate(rows, reps=200))
+    assert (found[5].verdict, found[5].tally) == ("partly", "1 of 3 methods, 1 cannot tell")  # bco learns; bc: 3 runs
+    assert "bc* 0.11 (3 runs)" in found[5].evidence
+    short = pd.concat([runs_of(claims.CLEAREST, "cbirl", UNSTABLE), rival_runs(claims.CLEAREST, NEVER)])
+    assert by_number(claims.evaluate(short, reps=200))[5].verdict == "does not hold"  # CB-IRL is not near-optimal
 
 
 def test_only_the_papers_setting_counts() -> None:
