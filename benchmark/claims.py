@@ -10,8 +10,8 @@ The claims (abstract, section 5 and conclusion of the paper):
 
 The rules are written out (RULES, printed under a report's claim table), so that a reader can disagree with them
 and not with the arithmetic. Each claim is judged on each domain (claim 5: each method) it names, and its verdict
-says on how many: *holds* on all of them, *partly* on some, *does not hold* on none where it fails on at least one,
-*cannot tell* on none where the rest are undecided. A domain is undecided where either side has fewer than
+says on how many: *holds* on all of them, *partly* on some, *does not hold* on none and fails on at least one,
+*cannot tell* where it neither holds nor fails on any. A domain is undecided where either side has fewer than
 FEWEST_RUNS runs (no interval and no verdict from fewer: statistics.MIN_RUNS_INTERVAL, the report's own rule), was
 not run, or its interval spans 0. Only the paper's setting counts: per domain the one task of one trajectory at
 every 10th state that CB-IRL ran (a domain with several such tasks, as in an ablation suite, is left out). The
