@@ -112,7 +112,16 @@ def bootstrap(
 
 
 def iqm_difference(x: np.ndarray, y: np.ndarray, reps: int, seed: int) -> tuple[float, float, float]:
-    """IQM(x) - IQM(y) of two independent sets of run scores (shapes (runs,)), with its 95% bootstrap interval."""
+    """IQM(x) - IQM(y) of two independent sets of run scores, with its 95% bootstrap interval.
+
+    Args:
+        x: the first algorithm's run scores, shape (runs,).
+        y: the second algorithm's run scores, shape (runs,).
+        reps: bootstrap resamples.
+        seed: seed of the resampling.
+
+    Returns:
+        (difference, lower, upper) of the 95% interval."""
     return bootstrap(lambda a, b: statistics.iqm(a) - statistics.iqm(b), [x, y], reps, seed)
 
 
@@ -169,6 +178,17 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
         return all(len(runs(a, domain)) >= FEWEST_RUNS for a in algorithms)
 
     def claim(number: int, evidence: list[str], outcomes: list[Outcome], unit: str = "domains", **names: str) -> Claim:
+        """The claim `number`, its statement filled with `names`, its verdict from `outcomes`.
+
+        Args:
+            number: the claim's number (STATEMENTS, RULES).
+            evidence: the evidence's parts, joined by "; ".
+            outcomes: the claim's outcome on each domain (method) it names.
+            unit: what `outcomes` count, for the tally.
+            names: the statement's fields (rival, seen).
+
+        Returns:
+            The claim with its evidence, verdict, tally and rule."""
         word, tally = verdict(outcomes, unit)
         return Claim(number, STATEMENTS[number].format(**names), "; ".join(evidence), word, tally, RULES[number])
 

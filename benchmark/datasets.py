@@ -206,9 +206,21 @@ EXPERTS = ("ours", "authors")
 
 
 def load(domain: str, root: Path | None = None, folder: Path | str | None = None, expert: str = "ours") -> Dataset:
-    """Load and verify the dataset of `domain` (from `folder` when given, else `<root>/<domain>`, or
-    `<root>/authors/<domain>` for the authors' expert); a missing or damaged file raises DatasetError naming it.
-    Refused while an algorithm trains: it gets its demonstrations from the harness."""
+    """Load and verify the dataset of `domain`; a missing or damaged file raises DatasetError naming it. Refused
+    while an algorithm trains: it gets its demonstrations from the harness.
+
+    Args:
+        domain: the domain's name.
+        root: the datasets folder (default: $BENCH_DATASETS or datasets/).
+        folder: a dataset folder of its own (a task's `dataset`), or None for the shipped one.
+        expert: whose expert made the shipped dataset: `ours` (`<root>/<domain>`) or `authors`
+            (`<root>/authors/<domain>`).
+
+    Returns:
+        The verified dataset.
+
+    Raises:
+        DatasetError: a missing, unreadable or changed file, named."""
     from benchmark import guard
 
     guard.refuse(f"loaded the expert dataset of {domain!r}; demonstrations come from context.demonstrations only")

@@ -339,8 +339,16 @@ def draw_trajectories(
     domain: Domain, policy: Policy, count: int, min_return: float | None = None
 ) -> tuple[dict[str, np.ndarray], list[int], dict[str, float]]:
     """`count` expert trajectories on reset seeds 0, 1, 2, ...; with `min_return`, a seed whose episode returns
-    less is skipped (redrawn on the next seed). Returns rollout()'s arrays, the seeds kept, and the skipped seeds'
-    returns."""
+    less is skipped (redrawn on the next seed).
+
+    Args:
+        domain: the domain whose env the expert plays.
+        policy: the expert's deterministic policy.
+        count: how many trajectories to keep.
+        min_return: the lowest return kept, or None to keep every seed's.
+
+    Returns:
+        rollout()'s arrays of the kept trajectories, the seeds kept, and the skipped seeds' returns (by seed)."""
     kept: list[dict[str, np.ndarray]] = []
     seeds: list[int] = []
     redrawn: dict[str, float] = {}
