@@ -12,10 +12,12 @@ Written by hand because SB3 has no lighter path and torch.compile would not keep
 
 from __future__ import annotations
 
+import gymnasium as gym
 import numpy as np
 import torch
 import torch.nn.functional as F
 from stable_baselines3 import DQN
+from stable_baselines3.common.preprocessing import is_image_space
 from torch import nn
 
 from algorithms.lean_policy import LeanAdam, run_layers
@@ -28,12 +30,25 @@ def q_values(q_net: nn.Module, observations: torch.Tensor) -> torch.Tensor:
 
 
 def make_lean(model: DQN) -> None:
-    """Give `model` the lean update and action choice, in place, before it has trained (its Adam has no state)."""
+    """Give `model` the lean update and action choice, in place, before it has trained (its Adam has no state).
+    Only for what `q_values` computes as SB3 does: a Box observation that is not an image (SB3's preprocessing is
+    then `.float()`) and plain layers, in the features extractor too (training mode is never switched)."""
     policy = model.policy
     plain = (nn.Linear, nn.ReLU, nn.Tanh, nn.Flatten, nn.Sequential)
-    modules = [*policy.q_net.q_net.modules(), *policy.q_net_target.q_net.modules()]
-    if type(policy.optimizer) is not torch.optim.Adam or not all(isinstance(m, plain) for m in modules):
-        return  # another optimiser or layer: SB3's own path
+    modules = [
+        *(m for net in (policy.q_net, policy.q_net_target) for m in net.features_extractor.modules()),
+        *policy.q_net.q_net.modules(),
+        *policy.q_net_target.q_net.modules(),
+    ]
+    extractors = (policy.q_net.features_extractor, policy.q_net_target.features_extractor)
+    space = model.observation_space
+    if (
+        type(policy.optimizer) is not torch.optim.Adam
+        or not isinstance(space, gym.spaces.Box)
+        or is_image_space(space)
+        or not all(isinstance(m, plain) for m in modules if m not in extractors)
+    ):
+        return  # another optimiser, observation or layer: SB3's own path
     kwargs = policy.optimizer_kwargs or {}
     policy.optimizer = LeanAdam(policy.q_net.parameters(), lr=model.lr_schedule(1), **kwargs)
     q_net = policy.q_net

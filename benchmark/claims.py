@@ -16,7 +16,7 @@ FEWEST_RUNS runs (no interval and no verdict from fewer: statistics.MIN_RUNS_INT
 not run, or its interval spans 0. Only the paper's setting counts: per domain the one task of one trajectory at
 every 10th state that CB-IRL ran (a domain with several such tasks, as in an ablation suite, is left out). The
 rival is `gaifo-paper` (the paper's GAIfO, which saw every state, every 10th on half-cheetah-discrete) where it
-ran, else `gaifo`.
+ran in these rows, on any domain, else `gaifo`: one rival for every domain.
 """
 
 from __future__ import annotations
@@ -56,8 +56,8 @@ RULES = {
     "method that never reached it has no collapse count)",
     4: f"holds against another domain where the 95% bootstrap interval of the difference on {CLEAREST} minus the "
     "difference there lies above 0, fails where it lies below 0",
-    5: f"holds for a method whose final IQM on {CLEAREST} is below {COLLAPSED} where CB-IRL's is at least "
-    f"{NEAR_OPTIMAL}; fails for each where CB-IRL's is not",
+    5: f"holds for a method (of the rival, bco and bc) whose final IQM on {CLEAREST} is below {COLLAPSED} where "
+    f"CB-IRL's is at least {NEAR_OPTIMAL}; fails otherwise",
 }
 
 
@@ -78,7 +78,17 @@ def verdict(outcomes: list[Outcome], unit: str = "domains") -> tuple[str, str]:
     """(verdict, tally) of a claim from its outcome on each domain (or method) it names."""
     held, failed = outcomes.count(True), outcomes.count(False)
     undecided = len(outcomes) - held - failed
-    word = "holds" if held == len(outcomes) else "partly" if held else "does not hold" if failed else CANNOT_TELL
+    word = (
+        CANNOT_TELL
+        if not outcomes
+        else "holds"
+        if held == len(outcomes)
+        else "partly"
+        if held
+        else "does not hold"
+        if failed
+        else CANNOT_TELL
+    )
     tally = f"{held} of {len(outcomes)} {unit}" + (f", {undecided} cannot tell" if undecided else "")
     return word, tally
 
@@ -214,6 +224,8 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
         elif len(mine) and len(theirs):
             point = statistics.iqm(mine) - statistics.iqm(theirs)
             evidence.append(f"{d} {point:+.2f} ({_runs(len(mine))} vs {_runs(len(theirs))}: no interval)")
+        elif len(mine) or len(theirs):
+            evidence.append(f"{d}: {_runs(len(mine))} vs {_runs(len(theirs))}")
     outcomes = [_sign(*differences[d][1:]) if d in differences else None for d in PAPER_DOMAINS]
     seen = states_seen(rows.loc[rows["algorithm"] == rival].groupby("domain")["subsample"].first())
     found.append(claim(2, [f"IQM(cbirl) - IQM({rival}), 95% CI: " + "; ".join(evidence)], outcomes, rival=rival,
@@ -254,16 +266,17 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
 
     # 5: on half-cheetah-discrete, CB-IRL near-optimal and each action-level method below COLLAPSED
     mine = runs("cbirl", CLEAREST)
-    methods = [m for m in (rival, *ACTION_LEVEL) if len(runs(m, CLEAREST))]
-    if not len(mine) or not methods:
-        evidence, outcomes = [f"{CLEAREST}: needs runs of cbirl and of {rival}, bco or bc"], [None]
+    methods = (rival, *ACTION_LEVEL)
+    if not len(mine) or not any(len(runs(m, CLEAREST)) for m in methods):
+        evidence, outcomes = [f"{CLEAREST}: needs runs of cbirl and of {rival}, bco or bc"], [None] * len(methods)
     else:
         near = statistics.iqm(mine) >= NEAR_OPTIMAL
         evidence = [f"{CLEAREST}: cbirl {statistics.iqm(mine):.2f} ({_runs(len(mine))})"]
         outcomes = []
         for m in methods:
-            values = runs(m, CLEAREST)
-            evidence.append(f"{m}{'*' if m == 'bc' else ''} {statistics.iqm(values):.2f} ({_runs(len(values))})")
+            values, name = runs(m, CLEAREST), f"{m}{'*' if m == 'bc' else ''}"
+            evidence.append(f"{name} {statistics.iqm(values):.2f} ({_runs(len(values))})" if len(values) else
+                            f"{name} not run")  # fmt: skip
             decided = enough("cbirl", m, domain=CLEAREST)
             outcomes.append(bool(near and statistics.iqm(values) < COLLAPSED) if decided else None)
     found.append(claim(5, evidence, outcomes, "methods"))

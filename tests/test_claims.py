@@ -57,7 +57,9 @@ def test_cbirl_near_optimal_and_better_than_a_collapsing_gaifo_on_every_domain_h
     assert "collapsed 0 of 5 vs 3 of 3" in found[3].evidence  # seeds 0, 1 and 3 reached 0.9, then fell below 0.5
     # the same difference everywhere: half-cheetah's is not the clearest, and the gaps' intervals say so
     assert (found[4].verdict, found[4].tally) == (claims.CANNOT_TELL, "0 of 3 other domains, 3 cannot tell")
-    assert (found[5].verdict, found[5].tally) == ("holds", "1 of 1 methods")
+    # the rival is below 0.5 on half-cheetah; bco and bc*, which the claim names too, did not run
+    assert (found[5].verdict, found[5].tally) == ("partly", "1 of 3 methods, 2 cannot tell")
+    assert found[5].evidence.endswith("bco not run; bc* not run")
     assert [c.rule for c in found.values()] == [claims.RULES[n] for n in range(1, 6)]
 
 
@@ -98,10 +100,14 @@ def test_a_worse_cbirl_does_not_hold_and_an_interval_spanning_zero_cannot_tell()
 
 
 def test_a_method_that_never_reached_the_threshold_has_no_collapse_count() -> None:
-    rows = pd.concat([runs_of("acrobot", "cbirl", GOOD), rival_runs("acrobot", NEVER)])
+    never = [[0.1, 0.2, 0.1 + 0.05 * seed] for seed in range(5)]  # never reaches 0.9; IQR of its scores 0.10
+    rows = pd.concat([runs_of("acrobot", "cbirl", GOOD), rival_runs("acrobot", never)])
     found = by_number(claims.evaluate(rows, reps=200))
-    assert "collapsed 0 of 5 vs never reached 0.9" in found[3].evidence
+    assert "IQR of run scores 0.02 vs 0.10; collapsed 0 of 5 vs never reached 0.9" in found[3].evidence
     assert "of 0" not in found[3].evidence
+    # judged on the spread alone where the rival never reached the threshold
+    assert (found[3].verdict, found[3].tally) == ("partly", "1 of 4 domains, 3 cannot tell")
+    assert claims.verdict([]) == (claims.CANNOT_TELL, "0 of 0 domains")
 
 
 def test_claim_2_says_per_domain_what_the_rival_saw_where_the_domains_differ() -> None:
@@ -149,7 +155,7 @@ def test_half_cheetah_must_show_the_largest_difference_by_its_intervals() -> Non
 def test_claim_5_is_judged_on_half_cheetah_where_the_paper_makes_it() -> None:
     rows = pd.concat([runs_of("mountain-car", "cbirl", GOOD), rival_runs("mountain-car", NEVER)])
     found = by_number(claims.evaluate(rows, reps=200))
-    assert (found[5].verdict, found[5].tally) == (claims.CANNOT_TELL, "0 of 1 methods, 1 cannot tell")
+    assert (found[5].verdict, found[5].tally) == (claims.CANNOT_TELL, "0 of 3 methods, 3 cannot tell")
     rows = pd.concat(
         [runs_of(claims.CLEAREST, "cbirl", GOOD), rival_runs(claims.CLEAREST, NEVER)]
         + [runs_of(claims.CLEAREST, m, curves) for m, curves in (("bco", GOOD), ("bc", NEVER[:3]))]

@@ -160,7 +160,11 @@ def test_the_lean_update_and_discriminator_step_are_sb3s_and_imitations_bit_for_
     job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=2000, horizon="horizon: 30, ", k=1)
     params = {"disc_schedule": schedule, "hyperparameters": {"learning_starts": 500, "buffer_size": 5000}}
     job = Job(job.suite, {**job.spec, "algorithm": "gaifo-paper", "params": params})
+    lean_steps = []
+    lean_step = gaifo.gail_discriminator_step
+    monkeypatch.setattr(gaifo, "gail_discriminator_step", lambda *args: lean_steps.append(1) or lean_step(*args))
     lean = run_job(job, chain_datasets)
+    assert len(lean_steps) > 100  # the lean step ran, not imitation's train_disc
     assert isinstance(built[-1].trainer._disc_opt, LeanAdam)
     assert isinstance(built[-1].trainer.gen_algo.policy.optimizer, LeanAdam)
     lean_state = trained_state(built[-1])

@@ -184,4 +184,29 @@ def test_the_lean_dqn_trains_sb3s_dqn_bit_for_bit_with_its_gradient_clipping() -
     for a, b in zip(sb3.policy.optimizer.state.values(), lean.policy.optimizer.state.values(), strict=True):
         assert all(torch.equal(a[key], b[key]) for key in a)
     observations = np.random.default_rng(0).normal(size=(64, 6)).astype(np.float32)
-    assert np.array_equal(sb3.predict(observations, deterministic=True)[0], lean.predict(observations)[0])
+    assert np.array_equal(sb3.predict(observations, deterministic=True)[0], lean.predict(observations, True)[0])
+    assert lean._n_updates == sb3._n_updates > 0
+
+
+def test_the_lean_dqn_leaves_sb3s_path_where_its_preprocessing_or_layers_would_differ() -> None:
+    """make_lean keeps SB3's own DQN for a Discrete observation (SB3 one-hot encodes it, q_values would not) and
+    for a features extractor with dropout (SB3 switches it between training and evaluation, the lean train not)."""
+    import gymnasium as gym
+    from stable_baselines3 import DQN
+    from stable_baselines3.common.torch_layers import FlattenExtractor
+
+    from algorithms.lean_dqn import make_lean
+
+    class Dropping(FlattenExtractor):
+        def __init__(self, observation_space: gym.spaces.Box) -> None:
+            super().__init__(observation_space)
+            self.drop = nn.Dropout(0.1)
+
+    discrete = DQN("MlpPolicy", gym.make("FrozenLake-v1"), device="cpu")
+    dropping = DQN("MlpPolicy", get_domain("acrobot").make(), device="cpu",
+                   policy_kwargs={"features_extractor_class": Dropping})  # fmt: skip
+    plain = DQN("MlpPolicy", get_domain("acrobot").make(), device="cpu")
+    for model in (discrete, dropping, plain):
+        make_lean(model)
+    assert not isinstance(discrete.policy.optimizer, LeanAdam) and not isinstance(dropping.policy.optimizer, LeanAdam)
+    assert isinstance(plain.policy.optimizer, LeanAdam)
