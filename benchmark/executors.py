@@ -171,6 +171,9 @@ def preload() -> None:
 
 
 def _init_worker(driver_pid: int) -> None:
+    # Ctrl-C reaches the whole process group; the driver alone handles it and stops the workers. A worker killed by it
+    # while it holds pebble's channel lock would leave the driver waiting 60 s for that lock before it can stop.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
     os.environ.update(ONE_THREAD)
     threading.Thread(target=_exit_when_orphaned, args=(driver_pid,), daemon=True).start()
     preload()

@@ -134,6 +134,15 @@ def test_ctrl_c_or_sigterm_stops_cleanly_keeping_what_finished(
     assert len(rows) == 6 * 2 * 2 and not rows.duplicated(["job_id", "step", "episode"]).any()
 
 
+def test_pool_workers_leave_ctrl_c_to_the_driver() -> None:
+    """Ctrl-C signals the whole process group. A worker it killed inside pebble's channel lock left the driver 60 s
+    waiting for that lock (one CI run in many), so workers ignore SIGINT and the driver stops them."""
+    probe = "import os, signal; from benchmark.executors import _init_worker; _init_worker(os.getppid()); "
+    probe += "print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN)"
+    shown = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
+    assert shown.strip() == "True"
+
+
 def test_damaged_result_files_are_set_aside_and_their_jobs_rerun(tmp_path: Path) -> None:
     path, results = suite_file(tmp_path, seeds=3), tmp_path / "out"
     path.write_text(
