@@ -2,9 +2,11 @@
 
     results/<suite>/_checkpoints/<job id>.pt
 
-written atomically by the worker at every evaluation: the algorithm's `state()` (learner weights and optimisers,
-replay buffer, its own nets and buffers), the rows and diagnostics so far, the env steps used, the wall time spent and
-the random-generator states.
+written atomically by the harness at every evaluation: the algorithm's `state()` (learner weights and optimisers,
+replay buffer, its own nets and buffers), the rows and diagnostics so far, the env steps used, the wall time spent,
+the random-generator states of the algorithm's process, and the fingerprint of the code that wrote it: a job resumes
+only from a checkpoint its own code wrote (after a fix, the buggy code's state would carry on under the fixed code's
+name).
 Checkpoints hold only tensors, numbers, strings and containers of them (numpy arrays become tensors), so loading
 uses torch's `weights_only=True` and never unpickles code. A damaged one is set aside and the job starts afresh.
 """
@@ -20,7 +22,7 @@ from typing import Any
 import numpy as np
 import torch
 
-FORMAT = 2  # 2: with diagnostics and the seconds already spent
+FORMAT = 3  # 2: with diagnostics and the seconds already spent; 3: with the code fingerprint that wrote it
 
 
 def random_states() -> dict[str, Any]:
@@ -49,6 +51,8 @@ def save(
     state: dict[str, Any],
     diagnostics: list[dict[str, Any]],
     seconds: float,
+    random: dict[str, Any],
+    code: str | None,
 ) -> None:
     """Write the checkpoint atomically: a reader sees the previous one or this one, never a mix.
 
@@ -59,7 +63,9 @@ def save(
         rows: the evaluation rows so far.
         state: the algorithm's state().
         diagnostics: what the algorithm logged so far.
-        seconds: the job's wall time so far, so that a resumed job's wall_time goes on from it."""
+        seconds: the job's wall time so far, so that a resumed job's wall_time goes on from it.
+        random: the algorithm's process's random states (`random_states()` there).
+        code: the code fingerprint of the job (provenance.code_fingerprint's `code`)."""
     payload = {
         "format": FORMAT,
         "job_id": job_id,
@@ -67,8 +73,9 @@ def save(
         "rows": rows,
         "diagnostics": diagnostics,
         "seconds": seconds,
-        "random": random_states(),
+        "random": random,
         "algorithm": state,
+        "code": code,
     }
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".tmp-", suffix=".partial")
@@ -81,16 +88,21 @@ def save(
         raise
 
 
-def load(path: Path, job_id: str) -> dict[str, Any] | None:
-    """The checkpoint of `job_id`, or None when there is none; a damaged or foreign one is moved to
-    `<name>.damaged` (kept for inspection) and None returned, so that the job starts from scratch."""
+def load(path: Path, job_id: str, code: str | None) -> tuple[dict[str, Any] | None, str | None]:
+    """The checkpoint of `job_id` written by code `code`, and a note if one was set aside.
+
+    A damaged or foreign checkpoint is moved to `<name>.damaged`, one written by other code to `<name>.other-code`
+    (kept for inspection), and the job starts from scratch."""
     if not path.is_file():
-        return None
+        return None, None
     try:
         payload = torch.load(path, weights_only=True)
         if payload.get("format") != FORMAT or payload.get("job_id") != job_id:
             raise ValueError("not a checkpoint of this job")
-        return payload
     except Exception:  # torch raises many types for truncated or foreign files
         os.replace(path, path.with_name(path.name + ".damaged"))
-        return None
+        return None, "its checkpoint was damaged and is set aside: started afresh"
+    if payload.get("code") != code:
+        os.replace(path, path.with_name(path.name + ".other-code"))
+        return None, "its checkpoint was written by other code and is set aside: started afresh"
+    return payload, None

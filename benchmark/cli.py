@@ -16,11 +16,11 @@ from rich.console import Console
 from rich.text import Text
 
 from benchmark import cost, datasets, registry, spec
-from benchmark.domains import PAPER_DOMAINS, DomainError
+from benchmark.domains import PAPER_DOMAINS, DomainError, make_gym
 from benchmark.executors import ExecutorError, executor_names, get_executor
 from benchmark.report import ReportError
 from benchmark.scheduler import compact_table
-from benchmark.store import StoreLocked
+from benchmark.store import ResultsUnusable
 
 console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
 USER_ERRORS = (
@@ -30,9 +30,12 @@ USER_ERRORS = (
     registry.RegistryError,
     FileNotFoundError,
     ReportError,
-    StoreLocked,
     ExecutorError,
 )
+# Exit statuses, one meaning each (the README's command-line reference lists them).
+EXIT_FAILED = 1  # a job failed (bench run); jobs failed, missing or stale (bench status); a regression (compare)
+EXIT_REFUSED = 2  # the input was refused: a suite, a flag, an unknown algorithm, a missing file
+EXIT_RESULTS_UNUSABLE = 3  # the results folder cannot be written, or another run holds it
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -282,9 +285,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         with sigterm_stops_like_ctrl_c():
             return COMMANDS[args.command](args)
+    except ResultsUnusable as error:
+        Console(stderr=True, soft_wrap=True).print("[red]error:[/]", Text(str(error)))
+        return EXIT_RESULTS_UNUSABLE
     except USER_ERRORS as error:
         Console(stderr=True, soft_wrap=True).print("[red]error:[/]", Text(str(error)))
-        return 2
+        return EXIT_REFUSED
     except KeyboardInterrupt as stop:
         how = "terminated" if isinstance(stop, Terminated) else "interrupted"
         Console(stderr=True, soft_wrap=True).print(f"[yellow]{how}[/]: finished jobs are stored; rerun to do the rest")
@@ -324,7 +330,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         console.print(f"[red]{summary.failed} jobs failed[/]: `bench status {results}` shows why; rerun to retry them")
     if not args.no_report and not rows.empty:
         _render_report(results, args.report, reps=2000, seed=0)
-    return min(summary.failed, 125)
+    return EXIT_FAILED if summary.failed else 0
 
 
 CONFIRM_ABOVE = 200  # jobs to run, above which bench run asks first
@@ -377,10 +383,22 @@ def _render_report(
     console.print("report: " + ", ".join(str(f) for f in files))
 
 
+def warn_damaged(results: Path) -> list[Path]:
+    """One line per store file that cannot be read (readers skip it, `bench run` sets it aside and redoes what it
+    held); returns them."""
+    from benchmark.store import Store
+
+    damaged = Store(results).damaged() if results.is_dir() else []
+    for path in damaged:
+        console.print(f"[yellow]unreadable, skipped[/] {path}: `bench run` sets it aside and redoes what it held")
+    return damaged
+
+
 def cmd_report(args: argparse.Namespace) -> int:
     for path in args.references:
         if not path.exists():
             raise FileNotFoundError(f"{path}: no such results or report folder")
+    warn_damaged(args.results)
     _render_report(args.results, args.out, args.reps, args.seed, args.references, args.diagnostics)
     if args.tensorboard:
         from benchmark import report
@@ -396,6 +414,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     for path in (args.baseline, args.candidate):
         if not path.exists():
             raise FileNotFoundError(f"{path}: no such results folder or rows file")
+        warn_damaged(path)
     table = compare(load_rows(args.baseline), load_rows(args.candidate), args.threshold, args.reps, args.seed)
     columns = ("task", "algorithm", "IQM", "change [95% CI]", "P(up)", "verdict")
     title = f"{args.candidate} against {args.baseline}, runs paired by seed"
@@ -521,6 +540,7 @@ def cmd_status(args: argparse.Namespace) -> int:
     from benchmark.store import Store
 
     store = Store(args.results)
+    damaged = warn_damaged(args.results)
     records = store.records()
     planned = store.planned()
     if records.empty and not planned:
@@ -540,7 +560,7 @@ def cmd_status(args: argparse.Namespace) -> int:
         console.print(f"[yellow]stale[/]   {planned[job_id]['label']}: made by other code than this checkout's")
     for label in missing:
         console.print(f"[yellow]missing[/] {label}")
-    return 1 if len(failed) or missing or stale else 0
+    return EXIT_FAILED if len(failed) or missing or stale or damaged else 0
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
@@ -580,7 +600,7 @@ def cmd_datasets(args: argparse.Namespace) -> int:
         from benchmark.experts import build_dataset
 
         if args.domain not in PAPER_DOMAINS and args.domain in gym.registry:
-            space = gym.make(args.domain).observation_space
+            space = make_gym(args.domain).observation_space
             if not isinstance(space, gym.spaces.Box):  # before FixedHorizon's float32 wrapper would assert
                 raise DomainError(f"{args.domain} observes {space}: cbirl-bench's domains need a Box observation space")
 

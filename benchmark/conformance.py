@@ -1,7 +1,9 @@
 """`bench check ALGORITHM`: the protocol a plugin must keep, checked by running it through the real harness.
 
-    reward hidden     every training step returned a NaN reward and an empty info (unless it declares env_reward),
-                      and it made no gymnasium env and loaded no dataset behind the harness's back
+    predict           every evaluation got one action of the action space per observation (else `predict` fails with
+                      what predict() returned)
+    reward hidden     every training step returned a NaN reward and an empty info (unless it declares env_reward);
+                      its own process reached no dataset, result or env (else `protocol` fails with the violation)
     demonstrations    it got the task's kept states, and expert actions only if it declares them
     budget            it took no more env steps than the budget, and was evaluated at every checkpoint once
     determinism       the same seed gives bit-identical trained state (state()) and actions on the expert's states
@@ -24,7 +26,8 @@ import numpy as np
 import torch
 
 from benchmark import harness, registry
-from benchmark.protocol import Algorithm, Capability
+from benchmark.protocol import Capability
+from benchmark.sandbox import ChildFailed
 from benchmark.spec import Job, parse_suite
 
 
@@ -63,14 +66,13 @@ def same_state(a: Any, b: Any) -> bool:
 
 @dataclass
 class Run:
-    """What one run of the job showed."""
+    """What one run of the job showed: the outcome, every training step's reward and info as the algorithm got them,
+    and the trained algorithm's probes (benchmark.sandbox.inspection), None if the job failed."""
 
     outcome: harness.JobOutcome
-    algorithm: Algorithm | None
     rewards: list[float]
     infos: list[dict]
-    state: Any
-    actions: np.ndarray | None
+    probes: dict[str, Any] | None
 
 
 @contextmanager
@@ -80,7 +82,7 @@ def _spied_steps(rewards: list[float], infos: list[dict]) -> Iterator[None]:
     def step(self: harness.TrainingEnv, action: Any) -> Any:
         result = original(self, action)
         rewards.append(result[1])
-        infos.append(dict(result[4]))  # a copy: SB3 adds keys to the dict it got
+        infos.append(dict(result[4]))
         return result
 
     harness.TrainingEnv.step = step  # type: ignore[method-assign]
@@ -90,36 +92,37 @@ def _spied_steps(rewards: list[float], infos: list[dict]) -> Iterator[None]:
         harness.TrainingEnv.step = original  # type: ignore[method-assign]
 
 
-def _probe(algorithm: Algorithm) -> np.ndarray:
-    """The algorithm's actions on every demonstration state: a fingerprint of its trained policy."""
-    return np.asarray(algorithm.predict(np.concatenate(algorithm.context.demonstrations.observations)))
-
-
 def _run(job: Job, dataset_root: Path | None) -> Run:
     rewards: list[float] = []
     infos: list[dict] = []
-    seen: dict[str, Any] = {}
-
-    def inspect(algorithm: Algorithm) -> None:
-        seen["algorithm"], seen["state"], seen["actions"] = algorithm, algorithm.state(), _probe(algorithm)
-
     with _spied_steps(rewards, infos):
         try:
-            outcome = harness.run_job(job, dataset_root, inspect=inspect)
-        except Exception as error:  # a protocol violation, or any other failure of the plugin
+            outcome = harness.run_job(job, dataset_root, inspect=True)
+        except ChildFailed as error:  # the plugin's own error, from its process
+            outcome = harness.JobOutcome(job, "failed", error=error.line, traceback=error.child_traceback)
+        except Exception as error:  # a protocol violation, or any other failure of the job
             outcome = harness.JobOutcome(job, "failed", error=f"{type(error).__name__}: {error}")
-    return Run(outcome, seen.get("algorithm"), rewards, infos, seen.get("state"), seen.get("actions"))
+    return Run(outcome, rewards, infos, outcome.inspection)
 
 
 def check_job(job: Job, dataset_root: Path | None = None) -> list[Result]:
-    """Every property for one job (run twice, and restored once)."""
+    """Every property for one job (run twice, and restored once). A job that fails gives one result with its own
+    error: `predict` (an invalid action), `protocol` (a violation) or `runs` (the plugin's exception)."""
     cls = registry.get(job.spec.get("plugin", job.spec["algorithm"]))
     declared = cls.capabilities
     first = _run(job, dataset_root)
-    if first.outcome.status != "done" or first.algorithm is None:
-        return [Result("runs", False, first.outcome.error or "the job failed")]
-    algorithm, budget = first.algorithm, job.spec["budget"]
-    results = []
+    if first.outcome.status != "done" or first.probes is None:
+        error = first.outcome.error or "the job failed"
+        failing = {"InvalidActions": "predict", "ProtocolViolation": "protocol"}.get(error.partition(":")[0], "runs")
+        return [Result(failing, False, error)]
+    probes, budget = first.probes, job.spec["budget"]
+    results = [
+        Result(
+            "predict",
+            True,
+            f"{len(first.outcome.rows)} evaluation episodes, one action of the action space per observation each step",
+        )
+    ]
 
     reveal = Capability.ENV_REWARD in declared
     hidden = all(np.isnan(r) for r in first.rewards) and all(info == {} for info in first.infos)
@@ -129,18 +132,16 @@ def check_job(job: Job, dataset_root: Path | None = None) -> list[Result]:
             reveal or hidden,
             f"{len(first.rewards)} training steps, "
             + ("reward revealed: it declares env_reward" if reveal else "every reward NaN and every info empty")
-            + "; no env made and no dataset loaded outside the context",
+            + "; it ran in its own process, which reached no dataset, result or env of its own",
         )
     )
 
-    demonstrations = algorithm.context.demonstrations
     wants_actions = Capability.EXPERT_ACTIONS in declared
-    states = sum(len(s) for s in demonstrations.observations)
     results.append(
         Result(
             "demonstrations",
-            (demonstrations.actions is not None) == wants_actions,
-            f"{states} kept states of {demonstrations.trajectories} trajectories, every {demonstrations.subsample}th; "
+            probes["expert_actions"] == wants_actions,
+            f"{probes['states']} kept states of {probes['trajectories']} trajectories, every {probes['subsample']}th; "
             + ("with the expert's actions (declared)" if wants_actions else "no expert actions"),
         )
     )
@@ -164,11 +165,12 @@ def check_job(job: Job, dataset_root: Path | None = None) -> list[Result]:
     returns = [[r["return"] for r in run.outcome.rows] for run in (first, second)]
     identical = (
         second.outcome.status == "done"
-        and same_state(first.state, second.state)
-        and np.array_equal(first.actions, second.actions)
+        and second.probes is not None
+        and same_state(probes["state"], second.probes["state"])
+        and torch.equal(probes["actions"], second.probes["actions"])
         and returns[0] == returns[1]
     )
-    what = "state(), " if first.state is not None else ""
+    what = "state(), " if probes["state"] is not None else ""
     results.append(
         Result(
             "determinism",
@@ -177,12 +179,12 @@ def check_job(job: Job, dataset_root: Path | None = None) -> list[Result]:
         )
     )
 
-    if first.state is None:
+    if probes["state"] is None:
         results.append(Result("checkpoint", None, "state() returns None: an interrupted job restarts from scratch"))
     else:
-        fresh = cls(algorithm.context)
-        fresh.load_state(first.state, used)
-        restored = same_state(first.state, fresh.state()) and np.array_equal(first.actions, _probe(fresh))
+        restored = same_state(probes["state"], probes["restored_state"]) and torch.equal(
+            probes["actions"], probes["restored_actions"]
+        )
         results.append(
             Result(
                 "checkpoint", restored, "state() -> load_state() in a fresh instance -> the same state() and actions"
@@ -236,7 +238,7 @@ def check(
         horizon: for a gymnasium id that is not a built-in domain.
 
     Returns:
-        One Result per property (or one "runs" result if the job failed)."""
+        One Result per property (or one result, the failing one, if the job failed)."""
     text = suite_text(algorithm, domain, budget, params or {}, horizon)
     (job,) = parse_suite(text, Path(f"<bench check {algorithm}>"), dataset_root).jobs
     return check_job(job, dataset_root)

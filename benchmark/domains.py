@@ -25,6 +25,16 @@ class DomainError(ValueError):
     """An unknown domain, or a horizon that does not fit it."""
 
 
+def make_gym(env_id: str, **kwargs: Any) -> gym.Env:
+    """gymnasium.make, with a registered env whose package is missing a DomainError that says so."""
+    try:
+        return gym.make(env_id, **kwargs)
+    except (ImportError, gym.error.DependencyNotInstalled) as error:
+        raise DomainError(
+            f"gymnasium cannot make {env_id} ({type(error).__name__}: {error}): install the package that provides it"
+        ) from None
+
+
 class FixedHorizon(gym.Wrapper):
     """Every episode lasts exactly `horizon` steps.
 
@@ -139,7 +149,7 @@ class Domain:
         each episode as `episode_end` says (see FixedHorizon)."""
         if "mujoco" in str(gym.spec(self.env_id).entry_point):
             _filter_mujoco_warnings()
-        env = gym.make(self.env_id, max_episode_steps=self.horizon)
+        env = make_gym(self.env_id, max_episode_steps=self.horizon)
         if self.wrap is not None:
             env = self.wrap(env)
         return FixedHorizon(Float32Observation(env), self.horizon, episode_end)

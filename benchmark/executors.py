@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmark.harness import JobOutcome, run_job
+from benchmark.sandbox import ChildFailed
 from benchmark.spec import ExecutionSpec, Job
 
 ONE_THREAD = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
@@ -152,6 +153,8 @@ def execute(
     try:
         with time_limit(timeout), scratch_directory(job):
             return run_job(job, dataset_root, checkpoints / f"{job.id}.pt" if checkpoints else None)
+    except ChildFailed as error:  # the algorithm's own error, from its process
+        return failed(job, error.line, started, error.child_traceback or traceback.format_exc())
     except Exception as error:
         return failed(job, f"{type(error).__name__}: {error}", started, traceback.format_exc())
 

@@ -17,7 +17,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from benchmark.datasets import Dataset, file_sha256
+from benchmark.datasets import Dataset, file_sha256, sealed
 from benchmark.domains import Domain, get_domain
 
 Policy = Callable[[np.ndarray], np.ndarray]
@@ -331,7 +331,7 @@ def record_dataset(
         "build_seconds": round(time.time() - started, 1),
         "versions": package_versions(),
     }
-    (out / "manifest.json").write_text(json.dumps(manifest, indent=1) + "\n")
+    (out / "manifest.json").write_text(json.dumps(sealed(manifest), indent=1) + "\n")
     return manifest
 
 

@@ -3,8 +3,8 @@ only its learning (see benchmark.protocol)."""
 
 from __future__ import annotations
 
-import contextlib
-import random
+import sys
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -14,9 +14,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from benchmark import datasets, experts, guard, provenance
+from benchmark import datasets, experts, provenance, sandbox
 from benchmark.domains import Domain, get_domain
-from benchmark.protocol import Algorithm, BudgetExhausted, Capability, TrainingContext
+from benchmark.guard import ProtocolViolation
+from benchmark.protocol import BudgetExhausted, Capability
 from benchmark.spec import Job
 
 EVALUATION_STREAM = 1  # SeedSequence spawn keys: evaluation resets never share seeds with anything else
@@ -43,18 +44,20 @@ class StepCounter:
 
 
 class TrainingEnv(gym.Env):
-    """A training env of one job: counts steps, triggers evaluations, hides the reward and info unless allowed.
+    """A training env of one job, in the harness's process: counts steps, triggers evaluations, hides the reward and
+    info unless allowed, and refuses the evaluation episodes' reset seeds. The algorithm steps it from its own process
+    through benchmark.sandbox; nothing of it is reachable there."""
 
-    Not a gym.Wrapper on purpose: it exposes no inner env (`.env`, `.unwrapped`) whose steps would go uncounted.
-    """
-
-    def __init__(self, env: gym.Env, counter: StepCounter, reveal_reward: bool) -> None:
+    def __init__(self, env: gym.Env, counter: StepCounter, reveal_reward: bool, evaluation_seeds: set[int]) -> None:
         self.__env = env
         self.observation_space, self.action_space = env.observation_space, env.action_space
         self._counter = counter
         self._reveal_reward = reveal_reward
+        self._evaluation_seeds = evaluation_seeds
 
     def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[Any, dict]:
+        if seed in self._evaluation_seeds:
+            raise ProtocolViolation(f"the training env was reset with seed {seed}, one of the evaluation episodes'")
         obs, info = self.__env.reset(seed=seed, options=options)
         return obs, info if self._reveal_reward else {}
 
@@ -70,25 +73,39 @@ class TrainingEnv(gym.Env):
         self.__env.close()
 
 
+class InvalidActions(ValueError):
+    """predict() returned something that is not one action of the action space per observation."""
+
+
+def checked_actions(actions: np.ndarray, count: int, space: gym.Space) -> np.ndarray:
+    """`actions` if it holds `count` actions of `space`, else InvalidActions saying what came back."""
+    actions = np.asarray(actions)
+    if len(actions) != count or actions.shape[1:] != space.shape or not all(space.contains(a) for a in actions):
+        shown = f"shape {actions.shape}, dtype {actions.dtype}, first {actions.flat[0] if actions.size else None}"
+        raise InvalidActions(f"predict() on {count} observations returned {shown}; expected {count} actions of {space}")
+    return actions
+
+
 def evaluation_seeds(seed: int, episodes: int) -> list[int]:
     """Reset seeds of the evaluation episodes of a job: the same at every checkpoint, distinct across job seeds."""
     return [int(s) for s in np.random.SeedSequence([seed, EVALUATION_STREAM]).generate_state(episodes)]
 
 
-def evaluate(domain: Domain, algorithm: Algorithm, seeds: list[int]) -> np.ndarray:
-    """Returns (one per seed) of the algorithm's deterministic policy with the true reward."""
-    with guard.harness_made():
-        return experts.rollout(domain, algorithm.predict, seeds)["rewards"].sum(axis=1)
+def evaluate(
+    domain: Domain, predict: Callable[[np.ndarray], np.ndarray], seeds: list[int], space: gym.Space
+) -> np.ndarray:
+    """Returns of a deterministic policy with the true reward, on freshly made envs of the domain.
 
+    Args:
+        domain: the domain.
+        predict: the policy (the algorithm's, asked in its own process).
+        seeds: reset seeds, one episode each.
+        space: the action space every action must belong to (else InvalidActions).
 
-def seed_everything(seed: int) -> None:
-    import torch
-
-    random.seed(seed)
-    np.random.seed(seed)
-    torch.manual_seed(seed)
-    # One thread per job: results do not depend on the executor, and parallel workers do not oversubscribe cores.
-    torch.set_num_threads(1)
+    Returns:
+        One return per seed."""
+    rollout = experts.rollout(domain, lambda obs: checked_actions(predict(obs), len(obs), space), seeds)
+    return rollout["rewards"].sum(axis=1)
 
 
 @dataclass
@@ -107,37 +124,37 @@ class JobOutcome:
     eval_seconds: float = 0.0
     resumed_from: int = 0  # env steps a checkpoint had already done (0: started afresh)
     code: dict[str, str | None] = field(default_factory=dict)  # provenance.code_fingerprint of the code that ran
+    inspection: dict[str, Any] | None = None  # what `bench check` asked the trained algorithm (benchmark.conformance)
+    note: str | None = None  # said once the job ends (a checkpoint set aside, say)
 
 
 def run_job(
-    job: Job,
-    dataset_root: Path | None = None,
-    checkpoint: Path | None = None,
-    inspect: Callable[[Algorithm], None] | None = None,
+    job: Job, dataset_root: Path | None = None, checkpoint: Path | None = None, inspect: bool = False
 ) -> JobOutcome:
-    """Train one algorithm on one task for its budget, evaluating on schedule.
+    """Train one algorithm on one task for its budget, in its own process (benchmark.sandbox), evaluating on schedule.
 
     With `checkpoint`, a resumable algorithm's state is saved there at every evaluation before the last, and a job
-    that finds one continues from it: the evaluations already done are kept, not repeated, and `wall_time` goes on
-    from the time the interrupted run had spent.
+    that finds one written by the same code continues from it: the evaluations already done are kept, not repeated,
+    and `wall_time` goes on from the time the interrupted run had spent.
 
     Args:
         job: the job.
         dataset_root: the datasets folder (None: the shipped one).
         checkpoint: the job's checkpoint file, or None.
-        inspect: called with the trained algorithm (benchmark.conformance), or None.
+        inspect: ask the trained algorithm for `bench check`'s probes (benchmark.conformance), kept in `inspection`.
 
     Returns:
         The outcome: one row per evaluation episode, the diagnostics, timings and the code's fingerprint.
 
     Raises:
-        DatasetError: the dataset changed since the suite was expanded."""
+        DatasetError: the dataset changed since the suite was expanded.
+        ProtocolViolation: the algorithm reached for what its task does not give it.
+        ChildFailed: the algorithm raised (or its process died)."""
     from benchmark import checkpoints as saved
     from benchmark import registry
 
     clock = time.time()
     spec = job.spec
-    seed_everything(spec["seed"])
     cls = registry.get(spec.get("plugin", spec["algorithm"]))
     domain = get_domain(spec["domain"], spec["horizon"])
     dataset = datasets.load(spec["domain"], dataset_root, spec.get("dataset"), spec.get("expert", "ours"))
@@ -149,6 +166,7 @@ def run_job(
     view = dataset.view(
         demos["indices"], subsample, Capability.EXPERT_ACTIONS in capabilities, demos.get("keep", "every-kth")
     )
+    code = provenance.code_fingerprint(cls)
 
     budget, every = spec["budget"], spec["evaluation"]["every"]
     checkpoints = [*range(every, budget + 1, every), *([budget] if budget % every else [])]
@@ -156,7 +174,6 @@ def run_job(
     rows: list[dict[str, Any]] = []
     diagnostics: list[dict[str, Any]] = []
     eval_seconds, spent_before = 0.0, 0.0  # spent_before: seconds of the run a checkpoint continues
-    algorithm: Algorithm | None = None
 
     def elapsed() -> float:
         return spent_before + time.time() - clock
@@ -164,7 +181,7 @@ def run_job(
     def on_checkpoint(step: int) -> None:
         nonlocal eval_seconds
         t0 = time.time()
-        returns = evaluate(domain, algorithm, seeds)  # type: ignore[arg-type]
+        returns = evaluate(domain, child.predict, seeds, probe.action_space)
         eval_seconds += time.time() - t0
         scaled = dataset.scaled(returns)
         for episode, (ret, sc) in enumerate(zip(returns, scaled, strict=False)):
@@ -178,50 +195,84 @@ def run_job(
                     "wall_time": elapsed(),
                 }
             )
-        if checkpoint is not None and step < budget and (state := algorithm.state()) is not None:  # type: ignore[union-attr]
-            saved.save(checkpoint, job.id, counter.used, rows, state, diagnostics, elapsed())
+        if checkpoint is not None and step < budget:
+            state, random_states = sandbox.tensors_from_bytes(child.ask(sandbox.STATE))
+            if state is not None:
+                saved.save(
+                    checkpoint, job.id, counter.used, rows, state, diagnostics, elapsed(), random_states, code["code"]
+                )
 
-    def make_env() -> gym.Env:
-        with guard.harness_made():
-            env = domain.make(spec.get("episode_end", "truncation"))
-            return TrainingEnv(env, counter, Capability.ENV_REWARD in capabilities)
+    envs: list[TrainingEnv] = []
+    reveal = Capability.ENV_REWARD in capabilities
+    expert = experts.expert_policy(dataset, domain) if Capability.EXPERT_POLICY in capabilities else None
+
+    def serve(op: int, payload: bytes) -> tuple[int, bytes]:
+        """The child's requests: its training envs, and the expert's actions where it declared the need."""
+        if op == sandbox.STEP:
+            env, action = sandbox.decode_env_request(payload, envs)
+            try:
+                return sandbox.encode_step(env.step(action))
+            except BudgetExhausted as spent:
+                return sandbox.BUDGET, str(spent).encode()
+        if op == sandbox.RESET:
+            env, (seed, options) = sandbox.decode_env_request(payload, envs)
+            return sandbox.REPLY, sandbox.to_child(env.reset(seed=seed, options=options))
+        if op == sandbox.MAKE_ENV:
+            envs.append(TrainingEnv(domain.make(spec.get("episode_end", "truncation")), counter, reveal, set(seeds)))
+            return sandbox.REPLY, sandbox.to_child(len(envs) - 1)
+        if op == sandbox.CLOSE:
+            sandbox.decode_env_request(payload, envs)[0].close()
+            return sandbox.REPLY, b""
+        if op == sandbox.EXPERT and expert is not None:
+            return sandbox.REPLY, sandbox.encode_value(np.asarray(expert(sandbox.decode_value(payload, safe=True))))
+        raise ProtocolViolation(f"algorithm {spec['algorithm']!r} sent a request the harness does not serve ({op})")
 
     def log(name: str, value: float) -> None:
-        diagnostics.append({"step": counter.used, "name": name, "value": float(value)})
+        diagnostics.append({"step": counter.used, "name": name, "value": value})
 
     counter = StepCounter(budget, checkpoints, on_checkpoint)
     probe = domain.make()
-    context = TrainingContext(
-        make_env=make_env,
-        observation_space=probe.observation_space,
-        action_space=probe.action_space,
-        horizon=domain.horizon,
-        demonstrations=view,
-        seed=spec["seed"],
-        budget=budget,
-        params=cls.Params.model_validate(spec["params"], strict=False),
-        expert_policy=experts.expert_policy(dataset, domain) if Capability.EXPERT_POLICY in capabilities else None,
-        log=log,
-    )
     probe.close()
-    resumed = saved.load(checkpoint, job.id) if checkpoint is not None else None
-    with guard.enforced(spec["algorithm"]):
-        algorithm = cls(context)
-        if resumed is not None:
-            algorithm.load_state(resumed["algorithm"], resumed["steps"])
-            rows.extend(resumed["rows"])
-            diagnostics.extend(resumed["diagnostics"])
-            spent_before = resumed["seconds"]
-            counter.used = resumed["steps"]
-            counter.checkpoints = [c for c in counter.checkpoints if c > counter.used]
-            saved.restore_random_states(resumed["random"])
-        with contextlib.suppress(BudgetExhausted):
-            algorithm.learn()
+    resumed, note = saved.load(checkpoint, job.id, code["code"]) if checkpoint is not None else (None, None)
+    if resumed is not None:
+        rows.extend(resumed["rows"])
+        diagnostics.extend(resumed["diagnostics"])
+        spent_before = resumed["seconds"]
+        counter.used = resumed["steps"]
+        counter.checkpoints = [c for c in counter.checkpoints if c > counter.used]
+    setup = {
+        "algorithm": spec["algorithm"],
+        "plugin": spec.get("plugin", spec["algorithm"]),
+        "module": cls.__module__,
+        "path": sys.path,
+        "capabilities": sorted(c.value for c in capabilities),
+        "params": spec["params"],
+        "demonstrations": view,
+        "observation_space": probe.observation_space,
+        "action_space": probe.action_space,
+        "horizon": domain.horizon,
+        "seed": spec["seed"],
+        "budget": budget,
+        "protected": sandbox.protected_folders(dataset_root, dataset.path, checkpoint),
+        "resume": None
+        if resumed is None
+        else sandbox.tensors_to_bytes({k: resumed[k] for k in ("steps", "random", "algorithm")}),
+        "inspect": inspect,
+    }
+    inspection = None
+    child = sandbox.Sandbox(setup, serve, log, {"TMPDIR": tempfile.gettempdir()})
+    try:
+        child.run()
         # An algorithm that stopped early (or never steps, like `random`) is evaluated at every remaining checkpoint.
         while counter.checkpoints:
             on_checkpoint(counter.checkpoints.pop(0))
-        if inspect is not None:
-            inspect(algorithm)
+        if inspect:
+            inspection = sandbox.tensors_from_bytes(child.ask(sandbox.INSPECT, str(counter.used).encode()))
+        child.close()
+    finally:
+        child.kill()
+        for env in envs:
+            env.close()
     finished = time.time()
     return JobOutcome(
         job,
@@ -233,5 +284,7 @@ def run_job(
         train_seconds=finished - clock - eval_seconds,
         eval_seconds=eval_seconds,
         resumed_from=resumed["steps"] if resumed else 0,
-        code=provenance.code_fingerprint(cls),
+        code=child.code or code,
+        inspection=inspection,
+        note=note,
     )

@@ -142,9 +142,17 @@ def task_dataset(name: str, domain: Domain, trajectories: int) -> datasets.Datas
         raise MinariError(f"{name}: {trajectories} trajectories asked, the dataset holds {source.total_episodes}")
     data_path = Path(source.storage.data_path)
     folder = cache_root() / "minari" / f"{domain.name}-{domain.horizon}-{_files_digest(data_path)[:16]}"
-    if not (folder / "manifest.json").is_file():
+    if not _sealed(folder / "manifest.json"):  # not converted yet, or by code from before manifests were sealed
         _convert(source, name, domain, folder)
     return datasets.load(domain.name, folder=folder)
+
+
+def _sealed(manifest: Path) -> bool:
+    try:
+        content = json.loads(manifest.read_text())
+    except (OSError, ValueError):
+        return False
+    return content.get("manifest_sha256") == datasets.manifest_sha256(content)
 
 
 def _convert(source: Any, name: str, domain: Domain, folder: Path) -> None:
@@ -192,4 +200,4 @@ def _convert(source: Any, name: str, domain: Domain, folder: Path) -> None:
         "source": {"minari": name, "dataset_id": metadata.get("dataset_id"), "sha256": _files_digest(data_path)},
         "command": f"converted from the Minari dataset {name} by cbirl-bench",
     }
-    (folder / "manifest.json").write_text(json.dumps(manifest, indent=1))
+    (folder / "manifest.json").write_text(json.dumps(datasets.sealed(manifest), indent=1))

@@ -92,10 +92,6 @@ class Algorithm(ABC):
         self.context = context
         self.params = context.params
 
-    @classmethod
-    def privileged(cls) -> bool:
-        return bool(cls.capabilities)
-
     @abstractmethod
     def learn(self) -> None:
         """Train until the budget is spent (the harness then raises BudgetExhausted) or the algorithm is done."""

@@ -113,9 +113,10 @@ def _module_file(name: str) -> Path | None:
     return Path(spec.origin) if spec is not None and spec.origin and spec.origin.endswith(".py") else None
 
 
-def package_modules(module: str) -> list[str]:
-    """`module` and every module of its own top-level package that it imports, transitively (read statically)."""
-    top = module.split(".")[0]
+def package_modules(module: str, tops: frozenset[str] | None = None) -> list[str]:
+    """`module` and every module of the top-level packages `tops` (default: its own) that it imports, transitively
+    (read statically)."""
+    tops = tops or frozenset({module.split(".")[0]})
     found: set[str] = set()
     todo = [module]
     while todo:
@@ -127,12 +128,12 @@ def package_modules(module: str) -> list[str]:
         package = name if path.name == "__init__.py" else name.rpartition(".")[0]
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, ast.Import):
-                todo += [alias.name for alias in node.names if alias.name.split(".")[0] == top]
+                todo += [alias.name for alias in node.names if alias.name.split(".")[0] in tops]
             elif isinstance(node, ast.ImportFrom):
                 base = node.module or ""
                 if node.level:  # relative: from .x import y
                     base = ".".join([*package.split(".")[: len(package.split(".")) - node.level + 1], base]).strip(".")
-                if base.split(".")[0] == top:
+                if base.split(".")[0] in tops:
                     todo.append(base)
                     todo += [f"{base}.{alias.name}" for alias in node.names]  # where a name is a module itself
     return sorted(found)
@@ -151,18 +152,36 @@ def harness_fingerprint() -> str:
     return _digest(texts)
 
 
+def tracked_packages(cls: type) -> frozenset[str]:
+    """The top-level packages whose modules make an algorithm's code: its own, and this project's algorithms (the
+    shared learner glue a plugin may build on)."""
+    return frozenset({cls.__module__.split(".")[0], "algorithms"})
+
+
 @cache
-def code_fingerprint(cls: type) -> dict[str, str | None]:
-    """What code makes a job's results: the harness, the algorithm's module and the modules of its own package it
-    imports, and for a third-party plugin its distribution and version. `code` digests them all; a stored result
-    whose `code` differs from the current one is stale."""
-    modules = package_modules(cls.__module__)
-    algorithm = _digest([(name, _normalised_source(_module_file(name))) for name in modules])  # type: ignore[arg-type]
+def _static_code(cls: type) -> tuple[list[str], str]:
+    """The modules an algorithm imports (read statically) and their digest, read once per process."""
+    modules = package_modules(cls.__module__, tracked_packages(cls))
+    return modules, _digest([(name, _normalised_source(_module_file(name))) for name in modules])  # type: ignore[arg-type]
+
+
+@cache
+def code_fingerprint(cls: type, imported: tuple[str, ...] = ()) -> dict[str, str | None]:
+    """What code makes a job's results: the harness, the algorithm's module and the modules of its own package and
+    of algorithms/ that it imports (read statically), those its job's process imported beyond them (`imported`:
+    dynamic imports), and for a third-party plugin its distribution and version. `code` digests them all; a stored
+    result whose `code` differs from the current one is stale."""
+    modules, algorithm = _static_code(cls)
+    extra = sorted(set(imported) - set(modules) - set(HARNESS_MODULES))
     top = cls.__module__.split(".")[0]
     plugin = None
     if top not in ("algorithms", "benchmark", "tests"):  # not cbirl-bench's own: whose is it (a slower lookup)?
         distributions = metadata.packages_distributions().get(top, [])
         plugin = f"{distributions[0]} {metadata.version(distributions[0])}" if distributions else None
     fingerprint: dict[str, str | None] = {"harness": harness_fingerprint(), "algorithm": algorithm, "plugin": plugin}
+    if extra:  # only then, so that the fingerprints of algorithms without dynamic imports stay what they were
+        sources = [(name, _normalised_source(path)) for name in extra if (path := _module_file(name)) is not None]
+        fingerprint["imported"] = _digest(sources)
+        fingerprint["imported_modules"] = " ".join(extra)
     fingerprint["code"] = _digest(sorted((k, str(v)) for k, v in fingerprint.items()))
     return fingerprint

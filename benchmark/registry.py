@@ -19,7 +19,7 @@ from importlib.metadata import EntryPoint, entry_points
 from typing import TypeVar
 
 from benchmark import provenance
-from benchmark.protocol import Algorithm
+from benchmark.protocol import Algorithm, Capability
 
 ENTRY_POINT_GROUP = "bench.algorithms"
 A = TypeVar("A", bound=type[Algorithm])
@@ -35,6 +35,7 @@ def register(name: str) -> Callable[[A], A]:
     """Class decorator: register a built-in algorithm under `name`."""
 
     def decorate(cls: A) -> A:
+        _check_capabilities(name, cls)
         if name in _registered and _registered[name] is not cls:
             raise RegistryError(f"algorithm {name!r} registered twice: {_origin(_registered[name])} and {_origin(cls)}")
         cls.name = name  # type: ignore[attr-defined]
@@ -43,6 +44,22 @@ def register(name: str) -> Callable[[A], A]:
         return cls
 
     return decorate
+
+
+def _check_capabilities(name: str, cls: type) -> None:
+    """`capabilities` must be exactly a frozenset of Capability members: an object that answers yes to every
+    question while it looks empty would get the reward and the expert's actions and not be marked privileged."""
+    declared = getattr(cls, "capabilities", None)
+    if type(declared) is not frozenset or not all(type(c) is Capability for c in declared):
+        raise RegistryError(
+            f"algorithm {name!r}: capabilities must be a frozenset of benchmark.protocol.Capability, "
+            f"got {type(declared).__name__}"
+        )
+
+
+def privileged(cls: type[Algorithm]) -> bool:
+    """Whether results of `cls` are marked as a privileged reference: it declares any capability."""
+    return bool(cls.capabilities)
 
 
 def _pin_code(cls: type) -> None:

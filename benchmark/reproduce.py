@@ -138,7 +138,7 @@ def reproduce(
         algorithm = _registered(record["spec"])
         cls = registry.get(algorithm)
         if job_id not in rerun_done:
-            scratch.write(run_job(job), cls.privileged())
+            scratch.write(run_job(job), registry.privileged(cls))
             rerun_done, reruns = scratch.done_ids(), _indexed(scratch)
         done = job_id in rerun_done  # a rerun that failed matches nothing
         both = (expected, scratch)

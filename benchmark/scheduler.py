@@ -19,7 +19,7 @@ from benchmark.executors import Options, get_executor
 from benchmark.provenance import git_state
 from benchmark.spec import Job, Suite
 from benchmark.statistics import final_scores
-from benchmark.store import Store
+from benchmark.store import ResultsUnusable, Store
 
 
 @dataclass(frozen=True)
@@ -109,7 +109,9 @@ def _run_locked(
         f"suite [bold]{suite.name}[/]: {len(jobs)} jobs{part}, {len(selected) - len(todo)} already done, "
         f"{len(todo)} to run with the {executor} executor -> {results}"
     )
-    privileged = {name: registry.get(e.algorithm or name).privileged() for name, e in suite.spec.algorithms.items()}
+    privileged = {
+        name: registry.privileged(registry.get(e.algorithm or name)) for name, e in suite.spec.algorithms.items()
+    }
     execution, checkpoints = suite.spec.execution, store.checkpoints_dir
     outcomes = get_executor(executor)(todo, Options(workers, address, dataset_root, execution, checkpoints))
     done = failed = 0
@@ -117,11 +119,18 @@ def _run_locked(
     with Progress(*columns, console=console, transient=True) as progress, contextlib.closing(outcomes):
         bar = progress.add_task(suite.name, total=len(todo))
         for outcome in outcomes:
-            store.write(outcome, privileged[outcome.job.spec["algorithm"]])
+            try:
+                store.write(outcome, privileged[outcome.job.spec["algorithm"]])
+            except OSError as error:
+                raise ResultsUnusable(
+                    f"{error.filename or results}: cannot store {outcome.job.label} ({error.strerror}); the jobs "
+                    "stored before it are kept"
+                ) from None
             if outcome.status == "done" and not keep_checkpoints:
                 store.checkpoint_path(outcome.job.id).unlink(missing_ok=True)
             seconds = outcome.finished - outcome.started
             resumed = f", resumed at step {outcome.resumed_from}" if outcome.resumed_from else ""
+            resumed += f" ({outcome.note})" if outcome.note else ""
             if outcome.status == "done":
                 done += 1
                 final = [r["scaled_return"] for r in outcome.rows if r["step"] == outcome.job.spec["budget"]]

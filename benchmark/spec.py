@@ -54,6 +54,8 @@ class Strict(BaseModel):
 
 Selection = Literal["by-seed", "first"]
 Keep = Literal["every-kth", "authors"]
+# A job's rows live in memory until it ends: 10^5 episodes of rows are some 20 MB, the paper suite's jobs hold 200.
+MOST_EVALUATION_EPISODES = 100_000
 
 
 Axis = Annotated[list[PositiveInt], Field(min_length=1)]  # a list of values: one task (or variant) per value
@@ -493,6 +495,13 @@ def _expand(
         if every > task.budget:
             problem(
                 ("evaluation", "every"), f"evaluation every {every} steps exceeds task {t}'s budget of {task.budget}"
+            )
+        elif task.budget // every * spec.evaluation.episodes > MOST_EVALUATION_EPISODES:
+            problem(
+                ("evaluation", "every"),
+                f"task {t}'s budget of {task.budget} evaluated every {every} steps on {spec.evaluation.episodes} "
+                f"episodes is {task.budget // every * spec.evaluation.episodes:,} evaluation episodes a job; at most "
+                f"{MOST_EVALUATION_EPISODES:,} (raise `every`)",
             )
         elif task.budget % every:
             warn(

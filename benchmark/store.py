@@ -25,6 +25,7 @@ import tempfile
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -59,6 +60,21 @@ ROW_SCHEMA = pa.schema(list(ROW_COLUMNS.items()))
 DIAGNOSTICS_SCHEMA = pa.schema(
     [("job_id", pa.string()), ("step", pa.int64()), ("name", pa.string()), ("value", pa.float64())]
 )
+# The job record's types, fixed: a done job's empty `error` is a null string, so that pyarrow reads done and failed
+# records as one table (`pandas.read_parquet("results/<suite>/_jobs")`).
+RECORD_SCHEMA = pa.schema(
+    [
+        *((name, pa.string()) for name in ("job_id", "suite", "label", "domain", "algorithm")),
+        ("seed", pa.int64()),
+        ("privileged", pa.bool_()),
+        *((name, pa.string()) for name in ("status", "error", "traceback")),
+        *((name, pa.float64()) for name in ("started", "finished", "train_seconds", "eval_seconds")),
+        ("resumed_from", pa.int64()),
+        *((name, pa.string()) for name in ("spec", "versions", "commit")),
+        ("dirty", pa.bool_()),
+        *((name, pa.string()) for name in ("machine", "code", "code_parts", "plugin")),
+    ]
+)
 TEMPORARY_PREFIX = ".tmp-"
 
 
@@ -76,26 +92,56 @@ def _write_atomically(table: pa.Table, path: Path) -> None:
         raise
 
 
-class StoreLocked(Exception):
-    """A second run on a results folder in use: a user error, printed without a traceback."""
+class ResultsUnusable(Exception):
+    """A results folder a run cannot use (not writable, a disk that is full): a user error, printed without a
+    traceback, with its own exit status."""
+
+
+class StoreLocked(ResultsUnusable):
+    """A second run on a results folder in use."""
 
 
 def checkout_state(outcome: JobOutcome) -> dict[str, str | bool | None]:
     """The commit and dirty flag of the checkout, as git_state first saw it (the scheduler asks as a run starts), and
     dirty too where the job ran code other than this process's: a worker that imported files edited during the run."""
     spec = outcome.job.spec
-    ran = outcome.code.get("code")
-    if ran is not None and ran != code_fingerprint(registry.get(spec.get("plugin", spec["algorithm"])))["code"]:
+    ran, imported = outcome.code.get("code"), tuple((outcome.code.get("imported_modules") or "").split())
+    cls = registry.get(spec.get("plugin", spec["algorithm"]))
+    if ran is not None and ran != code_fingerprint(cls, imported)["code"]:
         return {**git_state(), "dirty": True}
     return git_state()
 
 
+def _readable(path: Path) -> bool:
+    """Whether parquet can read the file's footer (missing when truncated, garbage when overwritten)."""
+    try:
+        pq.read_metadata(path)
+    except Exception:  # pyarrow raises several types for damaged files
+        return False
+    return True
+
+
 class Store:
+    """A results folder. Readers skip files they cannot read and list them in `unreadable` (a command says so and
+    goes on); `bench run` first moves them to `_corrupt/` and reruns their jobs."""
+
     def __init__(self, root: Path) -> None:
         self.root = Path(root)
         self.jobs_dir = self.root / "_jobs"
         self.diagnostics_dir = self.root / "_diagnostics"
         self.checkpoints_dir = self.root / "_checkpoints"
+        self.plan_path = self.root / "_plan.json"
+        self.unreadable: list[Path] = []
+
+    def _tables(self, folder: Path) -> list[pa.Table]:
+        """Every readable parquet file directly in `folder`, each as a table."""
+        tables = []
+        for path in sorted(folder.glob("*.parquet")) if folder.is_dir() else []:
+            if _readable(path):
+                tables.append(pq.read_table(path))
+            elif path not in self.unreadable:
+                self.unreadable.append(path)
+        return tables
 
     def checkpoint_path(self, job_id: str) -> Path:
         return self.checkpoints_dir / f"{job_id}.pt"
@@ -111,8 +157,8 @@ class Store:
 
     def records(self) -> pd.DataFrame:
         """The job table (empty when nothing has run)."""
-        files = sorted(self.jobs_dir.glob("*.parquet")) if self.jobs_dir.is_dir() else []
-        return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True) if files else pd.DataFrame()
+        tables = self._tables(self.jobs_dir)
+        return pd.concat([t.to_pandas() for t in tables], ignore_index=True) if tables else pd.DataFrame()
 
     def done_ids(self) -> set[str]:
         records = self.records()
@@ -132,10 +178,10 @@ class Store:
 
     def diagnostics(self) -> pd.DataFrame:
         """Every job's training diagnostics: job_id, step, name, value."""
-        files = sorted(self.diagnostics_dir.glob("*.parquet")) if self.diagnostics_dir.is_dir() else []
-        if not files:
+        tables = self._tables(self.diagnostics_dir)
+        if not tables:
             return DIAGNOSTICS_SCHEMA.empty_table().to_pandas()
-        return pd.concat([pd.read_parquet(f) for f in files], ignore_index=True)
+        return pd.concat([t.to_pandas() for t in tables], ignore_index=True)
 
     def write(self, outcome: JobOutcome, privileged: bool) -> None:
         """Store a finished job: its rows and diagnostics (if done), then its record. A done result already stored
@@ -194,15 +240,19 @@ class Store:
             "resumed_from": outcome.resumed_from,
             **provenance,
         }
-        _write_atomically(pa.Table.from_pylist([record]), self.record_path(job.id))
+        _write_atomically(pa.Table.from_pylist([record], schema=RECORD_SCHEMA), self.record_path(job.id))
 
     @contextmanager
     def lock(self) -> Iterator[None]:
         """Hold `_lock` while a run writes here; a second run is refused (StoreLocked). flock, not a marker file:
         the kernel releases it when its process dies, however it dies, so a stale lock never blocks a rerun."""
-        self.root.mkdir(parents=True, exist_ok=True)
         path = self.root / "_lock"
-        with open(path, "a+") as handle:
+        try:
+            self.root.mkdir(parents=True, exist_ok=True)
+            handle = open(path, "a+")  # noqa: SIM115  (closed below, after the run)
+        except OSError as error:
+            raise ResultsUnusable(f"{self.root}: cannot write results here ({error.strerror})") from None
+        with handle:
             try:
                 fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
@@ -222,20 +272,25 @@ class Store:
         """Move result files that parquet cannot read (truncated, overwritten) to `_corrupt/`; their jobs then count
         as not done and rerun. Returns the moved files."""
         moved = []
+        for path in self.damaged():  # a damaged plan is rewritten by the run
+            target = self.root / "_corrupt" / path.relative_to(self.root)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            os.replace(path, target)
+            moved.append(path)
+        self.unreadable = []
+        return moved
+
+    def damaged(self) -> list[Path]:
+        """The store's files that cannot be read: parquet files without a valid footer, a plan that is not JSON."""
         files = [
             *self.root.glob("*.parquet"),
             *self.jobs_dir.glob("*.parquet"),
             *self.diagnostics_dir.glob("*.parquet"),
         ]
-        for path in sorted(files):
-            try:
-                pq.read_metadata(path)  # the footer: missing when truncated, garbage when overwritten
-            except Exception:  # pyarrow raises several types for damaged files
-                target = self.root / "_corrupt" / path.relative_to(self.root)
-                target.parent.mkdir(parents=True, exist_ok=True)
-                os.replace(path, target)
-                moved.append(path)
-        return moved
+        self.planned()
+        return [path for path in sorted(files) if not _readable(path)] + [
+            path for path in [self.plan_path] if path in self.unreadable
+        ]
 
     def remove_partial_files(self) -> int:
         """Delete temporary files a killed driver left behind; returns how many."""
@@ -261,12 +316,17 @@ class Store:
         self.root.mkdir(parents=True, exist_ok=True)
         tmp = self.root / "_plan.json.tmp"
         tmp.write_text(json.dumps(plan, indent=1))
-        os.replace(tmp, self.root / "_plan.json")
+        os.replace(tmp, self.plan_path)
 
     def rows(self) -> pd.DataFrame:
         """Every row of the suite's finished jobs, with the column `task` (the suite's task of each job, from the
         plan; a job missing from it is named by its own demonstrations)."""
-        rows = pd.read_parquet(self.root) if any(self.root.glob("*.parquet")) else pd.DataFrame(columns=[*ROW_COLUMNS])
+        tables = self._tables(self.root)
+        rows = (
+            pa.concat_tables(tables, promote_options="default").to_pandas()
+            if tables
+            else pd.DataFrame(columns=[*ROW_COLUMNS])
+        )
         planned = rows["job_id"].map({job_id: job["task"] for job_id, job in self.planned().items()})
         own = rows["domain"] + " n" + rows["trajectories"].astype(str) + " k" + rows["subsample"].astype(str)
         rows["task"] = planned.where(planned.notna() & (planned != ""), own)
@@ -275,27 +335,51 @@ class Store:
         return rows
 
     def planned(self) -> dict[str, dict[str, Any]]:
-        path = self.root / "_plan.json"
-        return json.loads(path.read_text()) if path.is_file() else {}
+        """The suite's jobs by id, as the last `bench run` wrote them ({} when there is no readable plan)."""
+        try:
+            plan = json.loads(self.plan_path.read_text()) if self.plan_path.is_file() else {}
+        except (ValueError, UnicodeDecodeError):
+            plan = None
+        if not isinstance(plan, dict):
+            if self.plan_path not in self.unreadable:
+                self.unreadable.append(self.plan_path)
+            return {}
+        return plan
 
     def code_status(self) -> dict[str, str]:
         """Each done job of the plan: "current" (made by this checkout's code), "equivalent" (by code recorded as
         equivalent to it, benchmark.equivalence) or "stale" (by other code, or unknown code)."""
-        stored, done = self.codes(), self.done_ids()
-        current: dict[str, tuple[str | None, set[str]]] = {}  # algorithm: its code, and all that counts as it
-        for name in {job.get("registered", job["algorithm"]) for job in self.planned().values()}:
+        stored, done, imported = self.codes(), self.done_ids(), self.imported_modules()
+
+        @cache
+        def current(name: str, modules: str = "") -> tuple[str | None, set[str]]:
+            """The algorithm's code now (with the modules its job imported dynamically), and all that counts as it."""
             try:
-                code = code_fingerprint(registry.get(name))["code"]
+                code = code_fingerprint(registry.get(name), tuple(modules.split()))["code"]
             except registry.RegistryError:  # a plugin no longer installed: its results cannot be current
                 code = None
-            current[name] = (code, equivalence.accepted(code))
+            return code, equivalence.accepted(code)
+
         status = {}
         for job_id, job in self.planned().items():
             if job_id in done:
-                code, accepted = current[job.get("registered", job["algorithm"])]
+                code, accepted = current(job.get("registered", job["algorithm"]), imported.get(job_id, ""))
                 made_by = stored.get(job_id)
                 status[job_id] = "stale" if made_by not in accepted else "current" if made_by == code else "equivalent"
         return status
+
+    def imported_modules(self) -> dict[str, str]:
+        """The modules each stored job's process imported beyond its algorithm's static imports (space-separated),
+        where there were any: its code fingerprint covers them."""
+        records = self.records()
+        if records.empty or "code_parts" not in records:
+            return {}
+        found = {}
+        for job_id, parts in zip(records["job_id"], records["code_parts"], strict=True):
+            modules = json.loads(parts).get("imported_modules") if isinstance(parts, str) else None
+            if modules:
+                found[job_id] = modules
+        return found
 
     def stale_ids(self) -> set[str]:
         """Done jobs of the plan made by other code than this checkout's (or by unknown code), code recorded as

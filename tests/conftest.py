@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
 import tempfile
 from pathlib import Path
@@ -12,33 +13,29 @@ import pytest
 import torch
 from rich.console import Console
 
-from benchmark import experts
+from benchmark import datasets, experts, registry
 from benchmark.domains import get_domain
 from benchmark.experts import record_dataset
-from benchmark.protocol import Algorithm
+from benchmark.harness import StepCounter, TrainingEnv
+from benchmark.protocol import Algorithm, BudgetExhausted, Capability, TrainingContext
 from benchmark.registry import register
+from benchmark.sandbox import seed_everything
+from benchmark.spec import Job
 
 REPO = Path(__file__).resolve().parent.parent
 
 
 @register("test-greedy")
 class GreedyStepper(Algorithm):
-    """Steps one env with action 0 forever, recording what it sees: tests the harness's budget and hiding."""
-
-    def __init__(self, context) -> None:  # type: ignore[no-untyped-def]
-        super().__init__(context)
-        self.rewards: list[float] = []
-        self.infos: list[dict] = []
-        self.steps = 0
+    """Steps one env with action 0 forever, logging what it sees: tests the harness's budget and hiding."""
 
     def learn(self) -> None:
         env = self.context.make_env()
         env.reset(seed=0)
         while True:
             _, reward, _, truncated, info = env.step(0)
-            self.steps += 1
-            self.rewards.append(reward)
-            self.infos.append(info)
+            self.context.log("reward", reward)  # what it saw, as the harness stores it
+            self.context.log("info keys", len(info))
             if truncated:
                 env.reset()
 
@@ -65,20 +62,6 @@ def own_temp_dir(tmp_path_factory: pytest.TempPathFactory, monkeypatch: pytest.M
     temp = tmp_path_factory.mktemp("tempdir")
     monkeypatch.setattr(tempfile, "tempdir", str(temp))  # this process's
     monkeypatch.setenv("TMPDIR", str(temp))  # and the spawned workers'
-
-
-@pytest.fixture
-def built(monkeypatch: pytest.MonkeyPatch) -> list[Algorithm]:
-    """Every algorithm instance constructed during the test, in order (for inspecting what it saw or learned)."""
-    instances: list[Algorithm] = []
-    original = Algorithm.__init__
-
-    def keep(self: Algorithm, context) -> None:  # type: ignore[no-untyped-def]
-        instances.append(self)
-        original(self, context)
-
-    monkeypatch.setattr(Algorithm, "__init__", keep)
-    return instances
 
 
 SUITE = """\
@@ -127,6 +110,39 @@ def trained_state(algorithm: Algorithm) -> torch.Tensor:
     if state is None:
         state = {"policy": algorithm.cloner.policy.state_dict()}  # type: ignore[attr-defined]
     return torch.cat(tensors(state))
+
+
+def train_here(job: Job, dataset_root: Path | None = None) -> Algorithm:
+    """The job's algorithm trained in this process, for white-box tests of what it built, saw or learned (the harness
+    trains it in its own process, out of reach): its task's view and a counted, reward-hiding env as the harness
+    gives them, no evaluations."""
+    spec = job.spec
+    cls = registry.get(spec.get("plugin", spec["algorithm"]))
+    domain = get_domain(spec["domain"], spec["horizon"])
+    dataset = datasets.load(spec["domain"], dataset_root, spec.get("dataset"), spec.get("expert", "ours"))
+    full, demos = Capability.FULL_TRAJECTORIES in cls.capabilities, spec["demonstrations"]
+    actions = Capability.EXPERT_ACTIONS in cls.capabilities
+    view = dataset.view(demos["indices"], 1 if full else demos["subsample"], actions, demos.get("keep", "every-kth"))
+    counter = StepCounter(spec["budget"], [], lambda step: None)
+    reveal = Capability.ENV_REWARD in cls.capabilities
+    probe, logged = domain.make(), []
+    seed_everything(spec["seed"])
+    context = TrainingContext(
+        make_env=lambda: TrainingEnv(domain.make(spec.get("episode_end", "truncation")), counter, reveal, set()),
+        observation_space=probe.observation_space,
+        action_space=probe.action_space,
+        horizon=domain.horizon,
+        demonstrations=view,
+        seed=spec["seed"],
+        budget=spec["budget"],
+        params=cls.Params.model_validate(spec["params"], strict=False),
+        log=lambda name, value: logged.append((counter.used, name, float(value))),
+    )
+    algorithm = cls(context)
+    with contextlib.suppress(BudgetExhausted):
+        algorithm.learn()
+    algorithm.logged = logged  # type: ignore[attr-defined]  (what context.log got: step, name, value)
+    return algorithm
 
 
 def write_suite(path: Path, body: str) -> Path:

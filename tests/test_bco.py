@@ -9,10 +9,11 @@ import numpy as np
 import pytest
 import torch
 
-from algorithms.bco import BCO, BCOParams, Interactions, InverseDynamics
+from algorithms.bco import BCOParams, Interactions, InverseDynamics
 from benchmark.domains import get_domain
 from benchmark.harness import run_job
 from benchmark.spec import Job, load_suite
+from tests.conftest import tensors
 
 
 def random_transitions(domain: str, steps: int, horizon: int | None = None) -> tuple[np.ndarray, ...]:
@@ -67,15 +68,13 @@ def test_bco_learns_to_walk_from_observed_states(tmp_path: Path, chain_datasets:
     assert np.median([r["scaled_return"] for r in outcome.rows]) >= 0.9
 
 
-def test_every_interaction_counts_and_same_seed_same_policy(
-    tmp_path: Path, chain_datasets: Path, built: list[BCO]
-) -> None:
+def test_every_interaction_counts_and_same_seed_same_policy(tmp_path: Path, chain_datasets: Path) -> None:
     job = bco_job(tmp_path, chain_datasets, budget=600)
     job = Job(job.suite, {**job.spec, "evaluation": {"every": 150, "episodes": 2}})
-    runs = [run_job(Job(job.suite, {**job.spec, "seed": seed}), chain_datasets) for seed in (0, 0, 1)]
+    runs = [run_job(Job(job.suite, {**job.spec, "seed": seed}), chain_datasets, inspect=True) for seed in (0, 0, 1)]
     # random play up to 300, then one post-demonstration iteration of 150 steps each: evaluated at the step counts
     assert sorted({(r["step"], r["env_steps"]) for r in runs[0].rows}) == [(s, s) for s in (150, 300, 450, 600)]
     assert [r["return"] for r in runs[0].rows] == [r["return"] for r in runs[1].rows]
-    weights = [torch.cat([p.flatten() for p in a.cloner.policy.parameters()]) for a in built]
+    weights = [torch.cat(tensors(run.inspection["state"])) for run in runs]  # type: ignore[index]
     assert torch.equal(weights[0], weights[1])
     assert not torch.equal(weights[0], weights[2])  # the comparison can fail: another seed, another policy

@@ -18,6 +18,7 @@ from algorithms.cbirl.reward import CaseBaseReward
 from benchmark.harness import run_job
 from benchmark.spec import load_suite
 from tests.benchmarks.reference_reward import algorithm1_reward
+from tests.conftest import train_here
 from tests.toy_envs import Clock
 
 
@@ -264,10 +265,7 @@ def test_eval_episode_every_adds_a_deterministic_episode_to_e_after_every_two_ag
     first update (256 of the learner's own steps), so every greedy episode is the initial policy's rollout."""
     job = chain_job(tmp_path, chain_datasets)
     spec = {**job.spec, "budget": 300, "params": {**job.spec["params"], "eval_episode_every": 60}}
-    trained: list = []
-    outcome = run_job(replace(job, spec=spec), chain_datasets, inspect=trained.append)
-    assert outcome.status == "done", outcome.error
-    algorithm = trained[0]
+    algorithm = train_here(replace(job, spec=spec), chain_datasets)
     env, states = gym.make("BenchChain-v0"), []
     obs, _ = env.reset()
     for _ in range(31):  # the deterministic rollout, frozen at its last state as the task's fixed horizon does

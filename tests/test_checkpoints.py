@@ -4,7 +4,6 @@ interruption identical to an uninterrupted run's, and checkpoints that load with
 from __future__ import annotations
 
 import collections
-import copy
 import os
 import signal
 import subprocess
@@ -17,8 +16,8 @@ import pytest
 import torch
 
 from benchmark import checkpoints, registry
-from benchmark.conformance import same_state
 from benchmark.harness import run_job
+from benchmark.provenance import code_fingerprint
 from benchmark.spec import Job, load_suite
 from benchmark.store import Store
 
@@ -59,18 +58,8 @@ def test_a_job_continues_from_its_checkpoint(
     uninterrupted = run_job(job, chain_datasets, path)
     assert path.is_file()  # the last one, at step 900 (none is written at the budget)
     saved = torch.load(path, weights_only=True)
-    restored = []
-    cls = registry.get(job.spec.get("plugin", job.spec["algorithm"]))
-    load_state = cls.load_state
-
-    def spy(self, state, steps_used):  # type: ignore[no-untyped-def]
-        load_state(self, state, steps_used)
-        restored.append(copy.deepcopy(self.state()))  # state() holds live tensors: training goes on
-
-    monkeypatch.setattr(cls, "load_state", spy)
     resumed = run_job(job, chain_datasets, path)  # as a rerun after a kill right after step 900 would
     assert resumed.resumed_from == 900
-    assert same_state(restored[0], saved["algorithm"])  # load_state restored everything state() saved
     assert collections.Counter(r["step"] for r in resumed.rows) == {300: 2, 600: 2, 900: 2, 1200: 2}
     before = [row for row in evaluations(resumed.rows) if row[0] <= 900]
     assert before == [row for row in evaluations(uninterrupted.rows) if row[0] <= 900]
@@ -121,10 +110,22 @@ def test_a_damaged_or_foreign_checkpoint_is_set_aside_and_the_job_starts_afresh(
     assert path.with_name("job.pt.damaged").is_file()
 
 
+def test_a_checkpoint_written_by_other_code_is_not_resumed(tmp_path: Path, chain_datasets: Path) -> None:
+    """After a fix, the buggy code's checkpoint would carry its state on under the fixed code's name."""
+    job, path = jobs(tmp_path, chain_datasets)["rl"], tmp_path / "job.pt"
+    run_job(job, chain_datasets, path)
+    saved = torch.load(path, weights_only=True)
+    assert saved["code"] == code_fingerprint(registry.get("rl"))["code"]
+    torch.save({**saved, "code": "the buggy code"}, path)
+    again = run_job(job, chain_datasets, path)
+    assert again.resumed_from == 0 and again.note is not None and "written by other code" in again.note
+    assert path.with_name("job.pt.other-code").is_file()
+
+
 def test_loading_never_unpickles_code(tmp_path: Path) -> None:
     path = tmp_path / "evil.pt"
     torch.save(
         {"format": checkpoints.FORMAT, "job_id": "x", "payload": collections.OrderedDict, "hook": os.system}, path
     )
-    assert checkpoints.load(path, "x") is None  # weights_only refuses the callable; the file is set aside
+    assert checkpoints.load(path, "x", None)[0] is None  # weights_only refuses the callable; the file is set aside
     assert path.with_name("evil.pt.damaged").is_file()

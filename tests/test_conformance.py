@@ -42,7 +42,7 @@ def results(name: str, datasets_root: Path, budget: int = 300) -> dict[str, conf
 def test_every_builtin_algorithm_conforms(name: str, chain_datasets: Path) -> None:
     found = results(name, chain_datasets)
     assert [r for r in found.values() if r.passed is False] == []
-    assert set(found) == {"reward hidden", "demonstrations", "budget", "determinism", "checkpoint"}
+    assert set(found) == {"predict", "reward hidden", "demonstrations", "budget", "determinism", "checkpoint"}
 
 
 class Walker(Algorithm):
@@ -105,7 +105,7 @@ class Unseeded(Walker):
     ("name", "message"),
     [
         ("test-makes-its-own-env", "made a gymnasium env (tests.conftest.ChainWalk) outside context.make_env()"),
-        ("test-reads-the-dataset", "loaded the expert dataset of 'mountain-car'"),
+        ("test-reads-the-dataset", "the datasets are the harness's"),
     ],
 )
 def test_reaching_around_the_harness_fails_the_job_with_a_protocol_violation(

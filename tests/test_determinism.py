@@ -9,9 +9,8 @@ import pytest
 import torch
 
 from benchmark.harness import run_job
-from benchmark.protocol import Algorithm
 from benchmark.spec import Job, load_suite
-from tests.conftest import trained_state
+from tests.conftest import tensors, train_here, trained_state
 
 pytestmark = pytest.mark.slow  # processes, kills, Ray, whole learning runs
 
@@ -26,13 +25,17 @@ PARAMS = {
 }
 
 
-def state_after(job: Job, datasets: Path, built: list[Algorithm]) -> torch.Tensor:
-    assert run_job(job, datasets).status == "done"
-    return trained_state(built[-1])
+def state_after(job: Job, datasets: Path) -> torch.Tensor:
+    """The trained state through the real harness (the algorithm in its own process), or for one that cannot
+    resume (bc, whose state() is None), its cloned policy's weights trained in this process."""
+    outcome = run_job(job, datasets, inspect=True)
+    assert outcome.status == "done" and outcome.inspection is not None
+    state = outcome.inspection["state"]
+    return torch.cat(tensors(state)) if state is not None else trained_state(train_here(job, datasets))
 
 
 @pytest.mark.parametrize("name", sorted(PARAMS))
-def test_same_seed_same_trained_state(name: str, tmp_path: Path, chain_datasets: Path, built: list[Algorithm]) -> None:
+def test_same_seed_same_trained_state(name: str, tmp_path: Path, chain_datasets: Path) -> None:
     path = tmp_path / "suite.yaml"
     path.write_text(f"""\
 name: determinism
@@ -45,6 +48,6 @@ algorithms:
   {name}: {{params: {PARAMS[name]}}}
 """)
     seed0, seed1 = sorted(load_suite(path, chain_datasets).jobs, key=lambda job: job.spec["seed"])
-    first, again = (state_after(seed0, chain_datasets, built) for _ in range(2))
+    first, again = (state_after(seed0, chain_datasets) for _ in range(2))
     assert torch.equal(first, again)
-    assert not torch.equal(first, state_after(seed1, chain_datasets, built))
+    assert not torch.equal(first, state_after(seed1, chain_datasets))

@@ -169,7 +169,9 @@ def test_a_second_run_on_the_same_results_is_refused_and_a_stale_lock_is_not(
 ) -> None:
     path, results = suite_file(tmp_path), tmp_path / "out"
     with Store(results).lock():
-        assert main(["run", str(path), "--results", str(results), "--no-report"]) == 2
+        assert (
+            main(["run", str(path), "--results", str(results), "--no-report"]) == 3
+        )  # the results folder is in use: unusable, not a refused suite
     err = capsys.readouterr().err
     assert "another `bench run` is writing these results" in err and f"pid {os.getpid()}" in err
     # a lock file left by a run that died (kill -9) holds no flock: the next run goes ahead

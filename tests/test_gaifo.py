@@ -11,7 +11,7 @@ import torch
 from algorithms.gaifo import GAIfO, StridedObservation
 from benchmark.harness import run_job
 from benchmark.spec import Job, load_suite
-from tests.conftest import trained_state
+from tests.conftest import train_here, trained_state
 from tests.toy_envs import Clock
 
 
@@ -41,15 +41,14 @@ def gaifo_job(tmp_path: Path, datasets: Path | None = None, **fields: object) ->
     return load_suite(path, datasets).jobs[0]
 
 
-def test_the_placeholder_expert_action_changes_nothing(tmp_path: Path, built: list[GAIfO]) -> None:
+def test_the_placeholder_expert_action_changes_nothing(tmp_path: Path) -> None:
     """D never reads the expert's (placeholder) action: the trained discriminator and policy are bit-identical
     whatever it is; another seed gives other weights, so the comparison can fail."""
     job = gaifo_job(tmp_path)
     states = []
     for placeholder, seed in ((0, 0), (2, 0), (0, 1)):
         spec = {**job.spec, "seed": seed, "params": {**job.spec["params"], "placeholder_action": placeholder}}
-        assert run_job(Job(job.suite, spec)).status == "done"
-        states.append(trained_state(built[-1]))
+        states.append(trained_state(train_here(Job(job.suite, spec))))
     assert torch.equal(states[0], states[1])
     assert not torch.equal(states[0], states[2])
 
@@ -65,12 +64,11 @@ def test_gaifo_learns_to_walk_the_chain(tmp_path: Path, chain_datasets: Path) ->
 
 @pytest.mark.parametrize("reward", ["-log(1-D)", "log D"])
 def test_an_off_policy_learner_samples_rewards_of_the_current_discriminator(
-    reward: str, tmp_path: Path, chain_datasets: Path, built: list[GAIfO]
+    reward: str, tmp_path: Path, chain_datasets: Path
 ) -> None:
     job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=2500, horizon="horizon: 30, ", k=1)
     dqn = {"learner": "DQN", "reward": reward, "hyperparameters": {"learning_starts": 100}}
-    assert run_job(Job(job.suite, {**job.spec, "params": dqn}), chain_datasets).status == "done"
-    trainer = built[0].trainer
+    trainer = train_here(Job(job.suite, {**job.spec, "params": dqn}), chain_datasets).trainer
     buffer = trainer.gen_algo.replay_buffer
     assert trainer.gen_train_timesteps == 1000  # rounds of 1000 steps, not imitation's one-step default
     batch = buffer.sample(256)
@@ -95,21 +93,18 @@ def test_an_off_policy_learner_samples_rewards_of_the_current_discriminator(
     )  # fmt: skip  (what the first round stored is stale: the relabelling is what makes the batch current)
 
 
-def test_the_papers_gaifo_pairs_1_step_agent_pairs_when_asked(
-    tmp_path: Path, chain_datasets: Path, built: list[GAIfO]
-) -> None:
+def test_the_papers_gaifo_pairs_1_step_agent_pairs_when_asked(tmp_path: Path, chain_datasets: Path) -> None:
     job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=256, horizon="horizon: 30, ", k=3)
     for stride, expected in (("matched", 3), ("one", 1)):
         spec = {**job.spec, "params": {**job.spec["params"], "agent_stride": stride}}
-        assert run_job(Job(job.suite, spec), chain_datasets).status == "done"
-        env = built[-1].trainer.venv.envs[0]
+        env = train_here(Job(job.suite, spec), chain_datasets).trainer.venv.envs[0]
         while not isinstance(env, StridedObservation):
             env = env.env
         assert env._history.maxlen == expected + 1
 
 
 def test_tf2rls_schedule_steps_the_discriminator_once_after_every_learner_update(
-    tmp_path: Path, chain_datasets: Path, built: list[GAIfO]
+    tmp_path: Path, chain_datasets: Path
 ) -> None:
     """`interleaved`: as many discriminator steps as DQN gradient steps, one after each; `rounds` (imitation's):
     `disc_updates` per round of 1000 env steps, so the counts differ and the test can tell them apart."""
@@ -117,8 +112,7 @@ def test_tf2rls_schedule_steps_the_discriminator_once_after_every_learner_update
     counts = {}
     for schedule in ("interleaved", "rounds"):
         params = {"learner": "DQN", "disc_schedule": schedule, "hyperparameters": {"learning_starts": 100}}
-        assert run_job(Job(job.suite, {**job.spec, "params": params}), chain_datasets).status == "done"
-        trainer = built[-1].trainer
+        trainer = train_here(Job(job.suite, {**job.spec, "params": params}), chain_datasets).trainer
         optimiser = trainer._disc_opt
         steps = {int(optimiser.state[p]["step"]) for p in trainer._reward_net.parameters()}
         counts[schedule] = (steps.pop(), trainer.gen_algo._n_updates)
@@ -148,10 +142,11 @@ def test_the_discriminator_starts_as_keras_dense_layers_when_asked() -> None:
 
 @pytest.mark.parametrize("schedule", ["rounds", "interleaved"])
 def test_the_lean_update_and_discriminator_step_are_sb3s_and_imitations_bit_for_bit(
-    schedule: str, tmp_path: Path, chain_datasets: Path, built: list[GAIfO], monkeypatch: pytest.MonkeyPatch
+    schedule: str, tmp_path: Path, chain_datasets: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """gaifo-paper's lean DQN (algorithms/lean_dqn.py), LeanAdam for D and the lean GAIL step against SB3's DQN,
-    torch's Adam and imitation's train_disc: the same rows, discriminator statistics and trained weights."""
+    torch's Adam and imitation's train_disc: the same discriminator statistics and trained weights (trained in this
+    process, where the test can swap the lean parts out)."""
     from imitation.algorithms.adversarial.gail import GAIL
 
     import algorithms.gaifo as gaifo
@@ -163,18 +158,16 @@ def test_the_lean_update_and_discriminator_step_are_sb3s_and_imitations_bit_for_
     lean_steps = []
     lean_step = gaifo.gail_discriminator_step
     monkeypatch.setattr(gaifo, "gail_discriminator_step", lambda *args: lean_steps.append(1) or lean_step(*args))
-    lean = run_job(job, chain_datasets)
+    lean = train_here(job, chain_datasets)
     assert len(lean_steps) > 100  # the lean step ran, not imitation's train_disc
-    assert isinstance(built[-1].trainer._disc_opt, LeanAdam)
-    assert isinstance(built[-1].trainer.gen_algo.policy.optimizer, LeanAdam)
-    lean_state = trained_state(built[-1])
+    assert isinstance(lean.trainer._disc_opt, LeanAdam)
+    assert isinstance(lean.trainer.gen_algo.policy.optimizer, LeanAdam)
     monkeypatch.setattr(gaifo, "make_lean", lambda model: None)
     monkeypatch.setattr(gaifo, "LeanAdam", torch.optim.Adam)
     monkeypatch.setattr(
         gaifo, "gail_discriminator_step", lambda t, e, g: GAIL.train_disc(t, expert_samples=e, gen_samples=g)
     )
-    plain = run_job(job, chain_datasets)
-    assert type(built[-1].trainer._disc_opt) is torch.optim.Adam
-    assert [r["return"] for r in lean.rows] == [r["return"] for r in plain.rows]
-    assert lean.diagnostics == plain.diagnostics and len(lean.diagnostics) >= 8
-    assert torch.equal(lean_state, trained_state(built[-1]))
+    plain = train_here(job, chain_datasets)
+    assert type(plain.trainer._disc_opt) is torch.optim.Adam
+    assert lean.logged == plain.logged and len(lean.logged) >= 8
+    assert torch.equal(trained_state(lean), trained_state(plain))

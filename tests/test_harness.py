@@ -15,13 +15,13 @@ def job_of(suite_path: Path, algorithm: str, seed: int = 0):  # type: ignore[no-
     return next(j for j in load_suite(suite_path).jobs if j.spec["algorithm"] == algorithm and j.spec["seed"] == seed)
 
 
-def test_reward_and_info_are_hidden_and_the_budget_is_enforced(tiny_suite: Path, built: list) -> None:  # type: ignore[type-arg]
+def test_reward_and_info_are_hidden_and_the_budget_is_enforced(tiny_suite: Path) -> None:
     outcome = run_job(job_of(tiny_suite, "test-greedy"))
-    (algorithm,) = built
-    assert algorithm.steps == 400  # its endless loop was cut at the budget exactly
-    assert all(np.isnan(r) for r in algorithm.rewards)
-    assert all(info == {} for info in algorithm.infos)
     assert outcome.status == "done"
+    rewards = [d["value"] for d in outcome.diagnostics if d["name"] == "reward"]
+    assert len(rewards) == 400  # its endless loop was cut at the budget exactly
+    assert all(np.isnan(r) for r in rewards)
+    assert all(d["value"] == 0 for d in outcome.diagnostics if d["name"] == "info keys")
 
 
 def test_evaluations_fall_on_schedule_with_the_true_reward(tiny_suite: Path) -> None:

@@ -14,7 +14,7 @@ import pytest
 from stable_baselines3 import DQN, PPO
 from stable_baselines3.common.vec_env import DummyVecEnv
 
-from tests.conftest import ChainWalk
+from tests.conftest import ChainWalk, train_here
 
 
 def test_sb3_internals_the_checkpoints_use() -> None:
@@ -42,12 +42,11 @@ def test_imitation_internals_the_adversarial_algorithms_use() -> None:
     from algorithms.gaifo import GAIfO
     from benchmark import conformance
 
-    seen = {}
     params = {"hyperparameters": {"n_steps": 64, "batch_size": 32}}
     (job,) = conformance.parse_suite(conformance.suite_text("gaifo", "mountain-car", 64, params), Path("x")).jobs
-    conformance.harness.run_job(job, inspect=lambda algorithm: seen.update(algorithm=algorithm))
-    trainer = seen["algorithm"].trainer
-    assert isinstance(seen["algorithm"], GAIfO)
+    algorithm = train_here(job)
+    trainer = algorithm.trainer
+    assert isinstance(algorithm, GAIfO)
     for name in ("_reward_net", "_disc_opt", "_gen_replay_buffer", "venv_wrapped", "_disc_step"):
         assert hasattr(trainer, name), f"imitation's AdversarialTrainer has no {name!r} any more (algorithms/gaifo.py)"
     assert hasattr(trainer.venv_wrapped, "reward_fn"), "imitation's RewardVecEnvWrapper has no reward_fn"

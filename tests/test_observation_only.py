@@ -11,7 +11,7 @@ import pytest
 
 from algorithms import BUILTIN
 from benchmark import harness, registry
-from benchmark.protocol import Algorithm, Capability
+from benchmark.protocol import Capability
 from benchmark.spec import load_suite
 
 PPO = "{learner: PPO, hyperparameters: {n_steps: 64, batch_size: 32}}"
@@ -20,7 +20,7 @@ PARAMS = {"cbirl": PPO, "gaifo": PPO, "gail": PPO, "rl": PPO, "bco": "{pre_demo_
 
 @pytest.mark.parametrize("name", sorted(BUILTIN))
 def test_an_algorithm_sees_only_what_it_declares(
-    name: str, tmp_path: Path, chain_datasets: Path, built: list[Algorithm], monkeypatch: pytest.MonkeyPatch
+    name: str, tmp_path: Path, chain_datasets: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     rewards = []
     env_step = harness.TrainingEnv.step
@@ -41,18 +41,18 @@ tasks:
 algorithms:
   {name}: {{params: {PARAMS.get(name, "{}")}}}
 """)
-    outcome = harness.run_job(load_suite(path, chain_datasets).jobs[0], chain_datasets)
+    outcome = harness.run_job(load_suite(path, chain_datasets).jobs[0], chain_datasets, inspect=True)
     assert outcome.status == "done", outcome.error
     capabilities = registry.get(name).capabilities
-    (context,) = [algorithm.context for algorithm in built]
-    assert (context.demonstrations.actions is not None) == (Capability.EXPERT_ACTIONS in capabilities)
-    assert (context.expert_policy is not None) == (Capability.EXPERT_POLICY in capabilities)
+    seen = outcome.inspection  # what the algorithm held in its own process
+    assert seen is not None and seen["expert_actions"] == (Capability.EXPERT_ACTIONS in capabilities)
+    assert seen["expert_policy"] == (Capability.EXPERT_POLICY in capabilities)
     if rewards:  # the algorithm stepped its envs
         assert np.isnan(rewards).all() != (Capability.ENV_REWARD in capabilities)
     # The chain's expert reaches the last cell at step 9 of 30: kept states 0, 3, 6, 9, never the 21 frozen repeats.
-    demonstrations = context.demonstrations
-    assert demonstrations.indices == (0, 1)
+    demonstrations = seen["demonstrations"]
+    assert demonstrations["indices"] == [0, 1]
     kept = (np.array([0, 3, 6, 9]) / 9).astype(np.float32).tolist()
-    assert [states[:, 0].tolist() for states in demonstrations.observations] == [kept] * 2
-    if demonstrations.actions is not None:
-        assert [actions.tolist() for actions in demonstrations.actions] == [[1, 1, 1]] * 2  # the goal has none
+    assert [states[:, 0].tolist() for states in demonstrations["observations"]] == [kept] * 2
+    if demonstrations["actions"] is not None:
+        assert [actions.tolist() for actions in demonstrations["actions"]] == [[1, 1, 1]] * 2  # the goal has none

@@ -3,6 +3,7 @@ comments and docstrings do not change and code does; stale results rerun unless 
 
 from __future__ import annotations
 
+import functools
 import importlib
 import sys
 from pathlib import Path
@@ -62,6 +63,7 @@ def plugin(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 def fingerprint() -> dict:
     provenance.code_fingerprint.cache_clear()  # as a new process would see the edited files
+    provenance._static_code.cache_clear()
     return provenance.code_fingerprint(registry.get("test-stale"))
 
 
@@ -85,31 +87,26 @@ def test_the_fingerprint_ignores_comments_and_docstrings_but_not_code(plugin: Pa
     assert changed["harness"] == before["harness"]
 
 
-def test_a_run_records_the_code_and_commit_it_started_with_not_edits_made_while_it_runs(
+def test_a_run_records_the_commit_it_started_with_and_the_code_each_job_ran(
     plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import functools
-
+    """A long run's checkout edited while it runs: each job's own process imports the files as they are then, and
+    its record says which code that was, and that it is not the commit's (dirty)."""
     import benchmark.scheduler
     import benchmark.store
 
-    head = ["started"]
-    git = functools.cache(lambda: {"commit": head[0], "dirty": False})  # as provenance.git_state caches it
+    git = functools.cache(lambda: {"commit": "started", "dirty": False})  # as provenance.git_state caches it
     monkeypatch.setattr(benchmark.scheduler, "git_state", git)
     monkeypatch.setattr(benchmark.store, "git_state", git)
-
-    def commit_while_training(self) -> None:  # type: ignore[no-untyped-def]
-        head[0] = "committed during the run"
-
-    monkeypatch.setattr(registry.get("test-stale"), "learn", commit_while_training)
-    source = plugin / "stalemod.py"
-    source.write_text(PLUGIN.replace("ACTION)", "ACTION + 1)"))  # edited after the import, as in a long run's worker
+    imported = fingerprint()["code"]  # as the driver imported it
+    (plugin / "stalemod.py").write_text(PLUGIN.replace("ACTION)", "ACTION + 1)"))  # edited after the import
     (tmp_path / "suite.yaml").write_text(SUITE)
     run_suite(load_suite(tmp_path / "suite.yaml"), tmp_path / "out", executor="serial", console=quiet())
     records = Store(tmp_path / "out").records().set_index("algorithm")
-    assert records.loc["test-stale", "commit"] == "started"
-    source.write_text(PLUGIN)
-    assert records.loc["test-stale", "code"] == fingerprint()["code"]  # the imported code's, not the edited file's
+    edited = fingerprint()["code"]
+    assert records.loc["test-stale", "commit"] == "started" and bool(records.loc["test-stale", "dirty"])
+    assert records.loc["test-stale", "code"] == edited != imported  # the code the job ran
+    assert not records.loc["random", "dirty"]
 
 
 def test_a_job_that_ran_other_code_than_the_driver_imported_is_recorded_dirty(

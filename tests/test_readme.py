@@ -73,10 +73,12 @@ algorithms:
     assert np.median(store.rows()["scaled_return"]) >= 0.9  # it walks the chain from three observed states
 
 
-def test_the_privileged_example_registers_and_imitates(tmp_path: Path) -> None:
+def test_the_privileged_example_registers_and_imitates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.DOTALL)
     example = next(b for b in blocks if '@register("nearest")' in b)
-    exec(compile(example, "README.md", "exec"), {"__name__": "readme_example"})
+    (tmp_path / "readme_example.py").write_text(example)  # a module, as a user's would be: its job imports it
+    monkeypatch.syspath_prepend(str(tmp_path))
+    importlib.import_module("readme_example")
     suite = tmp_path / "suite.yaml"
     suite.write_text(
         "name: readme\nseeds: 1\nevaluation: {every: 100, episodes: 5}\n"

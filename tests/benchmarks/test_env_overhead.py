@@ -25,5 +25,5 @@ def test_raw_env(benchmark: Any, name: str) -> None:
 def test_training_env(benchmark: Any, name: str) -> None:
     benchmark.group = f"env step {name}"
     counter = StepCounter(budget=10**12, checkpoints=[], on_checkpoint=None)
-    env = TrainingEnv(get_domain(name).make(), counter, reveal_reward=False)
+    env = TrainingEnv(get_domain(name).make(), counter, reveal_reward=False, evaluation_seeds=set())
     benchmark(lambda: [env.reset(seed=0), *[env.step(0) for _ in range(150)]])
