@@ -84,6 +84,7 @@ HARNESS_MODULES = (
     "benchmark.datasets",
     "benchmark.experts",
     "benchmark.checkpoints",
+    "benchmark.sandbox",  # carries every action and observation between the algorithm's process and the harness
 )
 HARNESS_DATA = ("benchmark/half_cheetah_actions.json",)
 

@@ -398,7 +398,7 @@ def _proxy_env_class(child: _Child) -> type:
 
         def reset(self, *, seed: int | None = None, options: dict | None = None) -> tuple[Any, dict]:
             _, payload = child.request(RESET, ENV_INDEX.pack(self._index) + encode_value((seed, options)))
-            return pickle.loads(payload)
+            return pickle.loads(payload)  # the harness's reply: the child trusts its parent, not the other way
 
         def step(self, action: Any) -> tuple[Any, float, bool, bool, dict]:
             op, payload = child.request(STEP, ENV_INDEX.pack(self._index) + encode_value(action))
@@ -474,7 +474,7 @@ def child_main(read_fd: int, write_fd: int) -> None:
     threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True).start()
     try:
         _op, payload = channel.recv()
-        setup = pickle.loads(payload)
+        setup = pickle.loads(payload)  # from the harness (spaces, demonstrations): trusted here
         sys.path[:0] = [p for p in setup["path"] if p not in sys.path]  # where the parent found the plugin
         seed_everything(setup["seed"])
         import stable_baselines3  # noqa: F401  (the learners' imports, not timed as the plugin's own)
