@@ -121,6 +121,8 @@ def install(algorithm: str, protected: dict[str, str], report: Callable[[str], N
         return None
 
     def hook(event: str, args: tuple[Any, ...]) -> None:
+        if event == "builtins.id":  # torch's optimizers raise it a few times a step: the hot path, and harmless
+            return
         if event in PATH_EVENTS:
             for arg in args[:2] if event in ("os.rename", "os.link", "os.symlink") else args[:1]:
                 if (path := forbidden(arg)) is not None:

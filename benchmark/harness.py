@@ -260,19 +260,21 @@ def run_job(
         "inspect": inspect,
     }
     inspection = None
-    child = sandbox.Sandbox(setup, serve, log, {"TMPDIR": tempfile.gettempdir()})
-    try:
-        child.run()
-        # An algorithm that stopped early (or never steps, like `random`) is evaluated at every remaining checkpoint.
-        while counter.checkpoints:
-            on_checkpoint(counter.checkpoints.pop(0))
-        if inspect:
-            inspection = sandbox.tensors_from_bytes(child.ask(sandbox.INSPECT, str(counter.used).encode()))
-        child.close()
-    finally:
-        child.kill()
-        for env in envs:
-            env.close()
+    with sandbox.one_cpu():
+        child = sandbox.Sandbox(setup, serve, log, {"TMPDIR": tempfile.gettempdir()})
+        try:
+            child.run()
+            # An algorithm that stopped early (or never steps, like `random`) is evaluated at every remaining
+            # checkpoint.
+            while counter.checkpoints:
+                on_checkpoint(counter.checkpoints.pop(0))
+            if inspect:
+                inspection = sandbox.tensors_from_bytes(child.ask(sandbox.INSPECT, str(counter.used).encode()))
+            child.close()
+        finally:
+            child.kill()
+            for env in envs:
+                env.close()
     finished = time.time()
     return JobOutcome(
         job,

@@ -21,6 +21,7 @@ loads states with torch's weights_only, so nothing the child sends runs code in 
 from __future__ import annotations
 
 import contextlib
+import fcntl
 import importlib.util
 import io
 import json
@@ -33,7 +34,7 @@ import sys
 import threading
 import time
 import traceback
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -52,6 +53,8 @@ STEP_HEAD = struct.Struct("<Bd")  # terminated | truncated << 1, reward
 ENV_INDEX = struct.Struct("<H")
 LOG_VALUE = struct.Struct("<d")
 READ_SIZE = 1 << 16  # one read's buffer: a larger one is an mmap and a page fault per message
+# Machine-wide, whatever TMPDIR says (each job has its own): the claims of one_cpu().
+CPU_CLAIMS = Path("/dev/shm" if os.path.isdir("/dev/shm") else "/tmp") / f"cbirl-bench-cpus-{os.getuid()}"
 
 
 class ChildFailed(Exception):
@@ -60,6 +63,43 @@ class ChildFailed(Exception):
     def __init__(self, line: str, child_traceback: str) -> None:
         super().__init__(line)
         self.line, self.child_traceback = line, child_traceback
+
+
+# ------------------------------------------------------------------------------------------------ one CPU a job
+
+
+@contextlib.contextmanager
+def one_cpu() -> Iterator[None]:
+    """Run this process, and the child it starts meanwhile (affinity is inherited), on one CPU of its own.
+
+    The job's two processes take turns (the child waits while the harness steps its env, the harness while the child
+    learns), so they lose nothing by sharing a CPU; on two, every turn wakes an idle CPU, which costs 35-50 us here
+    against about 5 us for a switch on one (tests/benchmarks/sandbox_overhead.py). Each job claims its CPU with a lock
+    file, so that the jobs of one machine (the pool's workers, concurrent runs) take different ones; the kernel drops
+    the lock of a process that dies. With every CPU claimed, the kernel shares them as before."""
+    allowed = sorted(os.sched_getaffinity(0)) if hasattr(os, "sched_setaffinity") else []
+    claim = None
+    with contextlib.suppress(OSError):
+        CPU_CLAIMS.mkdir(exist_ok=True)
+    for cpu in allowed if len(allowed) > 1 else []:
+        try:
+            fd = os.open(CPU_CLAIMS / str(cpu), os.O_CREAT | os.O_RDWR, 0o600)
+        except OSError:
+            break  # no claims possible here (a read-only temp dir): leave the scheduling to the kernel
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            continue
+        claim = fd
+        os.sched_setaffinity(0, {cpu})
+        break
+    try:
+        yield
+    finally:
+        if claim is not None:
+            os.sched_setaffinity(0, allowed)
+            os.close(claim)
 
 
 # ------------------------------------------------------------------------------------------------ framing
@@ -81,6 +121,15 @@ class Channel:
         self.send(op, pickle.dumps(value, protocol=pickle.HIGHEST_PROTOCOL))
 
     def recv(self) -> tuple[int, bytes]:
+        if not self.buffer:  # the hot path: one read, one whole message
+            chunk = os.read(self.read_fd, READ_SIZE)
+            if len(chunk) >= HEADER.size:
+                op, size = HEADER.unpack_from(chunk)
+                if len(chunk) == HEADER.size + size:
+                    return op, chunk[HEADER.size :]
+            self.buffer += chunk
+            if not chunk:
+                raise EOFError("the other end of the channel closed")
         while len(self.buffer) < HEADER.size or len(self.buffer) < HEADER.size + HEADER.unpack_from(self.buffer)[1]:
             chunk = os.read(self.read_fd, READ_SIZE)
             if not chunk:
@@ -100,22 +149,36 @@ class Channel:
         self.read_fd = self.write_fd = -1
 
 
+# The hot path's array headers, by dtype and shape (a job sends a few shapes over and over): building one costs more
+# than the bytes after it. Bounded, as the child's messages decide what the parent's table holds.
+_ENCODED: dict[tuple[np.dtype, tuple[int, ...]], bytes] = {}
+_DECODED: dict[bytes, tuple[np.dtype, tuple[int, ...]]] = {}
+_HEADERS_KEPT = 64
+
+
 def encode_array(array: np.ndarray) -> bytes:
-    return (
-        ARRAY.pack(array.dtype.str.encode(), array.ndim)
-        + struct.pack(f"<{array.ndim}q", *array.shape)
-        + (np.ascontiguousarray(array).tobytes())
-    )
+    head = _ENCODED.get((array.dtype, array.shape))
+    if head is None:
+        head = ARRAY.pack(array.dtype.str.encode(), array.ndim) + struct.pack(f"<{array.ndim}q", *array.shape)
+        if len(_ENCODED) < _HEADERS_KEPT:
+            _ENCODED[array.dtype, array.shape] = head
+    return head + array.tobytes()  # C order, whatever the array's own
 
 
 def decode_array(payload: bytes, offset: int = 0) -> np.ndarray:
-    code, ndim = ARRAY.unpack_from(payload, offset)
-    shape = struct.unpack_from(f"<{ndim}q", payload, offset + ARRAY.size)
-    dtype = np.dtype(code.rstrip(b"\0").decode())
-    if dtype.kind not in "biuf":
-        raise ValueError(f"not a numeric array: {dtype}")
-    data = payload[offset + ARRAY.size + 8 * ndim :]
-    return np.frombuffer(data, dtype=dtype).reshape(shape).copy()
+    end = offset + ARRAY.size + 8 * payload[offset + ARRAY.size - 1]  # the header ends after ndim int64s
+    head = payload[offset:end]
+    known = _DECODED.get(head)
+    if known is None:
+        code, ndim = ARRAY.unpack_from(head)
+        dtype = np.dtype(code.rstrip(b"\0").decode())
+        if dtype.kind not in "biuf":
+            raise ValueError(f"not a numeric array: {dtype}")
+        known = dtype, struct.unpack_from(f"<{ndim}q", head, ARRAY.size)
+        if len(_DECODED) < _HEADERS_KEPT:
+            _DECODED[head] = known
+    dtype, shape = known
+    return np.frombuffer(payload, dtype, offset=end).reshape(shape).copy()
 
 
 def encode_value(value: Any) -> bytes:

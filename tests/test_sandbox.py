@@ -4,6 +4,7 @@ the protocol fails its job with a ProtocolViolation, or reaches nothing; the har
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
 import numpy as np
@@ -113,3 +114,52 @@ def test_the_code_fingerprint_covers_what_the_jobs_process_imported_at_run_time(
     assert outcome.status == "done" and outcome.code["imported_modules"] == "tests.toy_envs"
     static = code_fingerprint(registry.get("test-imports-dynamically"))
     assert outcome.code["code"] != static["code"] and "imported" not in static
+
+
+@pytest.mark.parametrize(
+    "value",
+    [np.arange(6, dtype=np.float32).reshape(2, 3), np.arange(6, dtype=np.float64), np.int64(2), np.array([[1]], "u1")],
+)
+def test_arrays_cross_the_channel_exactly_their_dtype_and_shape_the_second_time_too(value: np.ndarray) -> None:
+    from benchmark.sandbox import decode_value, encode_value
+
+    for _ in range(2):  # the second time from the header tables
+        back = decode_value(encode_value(value), safe=True)
+        assert type(back) is type(value) and back.dtype == value.dtype and np.array_equal(back, value)
+        assert np.shape(back) == np.shape(value)
+
+
+def test_the_harness_header_table_stays_bounded_whatever_shapes_the_child_sends() -> None:
+    from benchmark import sandbox
+
+    for n in range(1, 3 * sandbox._HEADERS_KEPT):
+        assert sandbox.decode_array(sandbox.encode_array(np.zeros(n, np.float32))).shape == (n,)
+    assert len(sandbox._DECODED) <= sandbox._HEADERS_KEPT and len(sandbox._ENCODED) <= sandbox._HEADERS_KEPT
+
+
+@pytest.mark.skipif(not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 2, reason="one CPU")
+def test_a_job_and_its_child_share_one_cpu_that_no_other_job_holds() -> None:
+    import subprocess
+    import sys
+
+    from benchmark import sandbox
+
+    allowed = os.sched_getaffinity(0)
+    holding = (
+        "import os, sys; from benchmark import sandbox\n"
+        "with sandbox.one_cpu():\n print(*os.sched_getaffinity(0), flush=True); sys.stdin.read()"
+    )
+    other_job = subprocess.Popen(
+        [sys.executable, "-c", holding], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True
+    )
+    try:
+        (other,) = map(int, other_job.stdout.readline().split())
+        with sandbox.one_cpu():
+            (held,) = os.sched_getaffinity(0)
+            probe = "import os; print(*os.sched_getaffinity(0))"
+            child = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True)
+        assert held != other and {held, other} <= allowed
+        assert child.stdout.split() == [str(held)]  # the child started meanwhile runs there too
+        assert os.sched_getaffinity(0) == allowed  # given back after the job
+    finally:
+        other_job.communicate("")
