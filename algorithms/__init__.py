@@ -9,6 +9,7 @@ BUILTIN: dict[str, str] = {
     "expert": "algorithms.references",
     "rl": "algorithms.references",
     "cbirl": "algorithms.cbirl",
+    "nearest-progress": "algorithms.nearest_progress",
     "bc": "algorithms.bc",
     "gaifo": "algorithms.gaifo",
     "gaifo-paper": "algorithms.gaifo",

@@ -1,5 +1,5 @@
-"""The observation-only baselines of the field (density, pwil, waifo, difo): their rewards' semantics, and each
-learns the 10-cell chain from observed states alone."""
+"""The observation-only baselines of the field (density, pwil, waifo, difo) and nearest-progress: their rewards'
+semantics, and each learns the 10-cell chain from observed states alone."""
 
 from __future__ import annotations
 
@@ -29,6 +29,7 @@ LEARNS = {  # name: (subsample, budget, extra parameters)
     "pwil": (3, 6144, ""),
     "waifo": (1, 6144, ""),
     "difo": (1, 6144, ", disc_lr: 1.0e-3"),
+    "nearest-progress": (3, 6144, ""),
 }
 
 

@@ -44,6 +44,11 @@ algorithms:
         equality_lr: 5.0e-4
         learner: PPO
         hyperparameters: &acrobot-ppo {n_steps: 256, gamma: 0.99, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}
+  nearest-progress:  # CB-IRL's reward by the nearest kept state (standardised distance), no E: does E matter?
+    params: {reward_scale: experiments, reset_progress: zero}
+    per_domain:
+      mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}
+      acrobot: {learner: PPO, hyperparameters: *acrobot-ppo}
   gaifo-paper:  # every expert state as 1-step pairs, tf2rl's settings (acrobot: D lr 1e-7, DQN lr 1e-4)
     demonstrations: {subsample: 1}
     params: {disc_schedule: interleaved, disc_init: glorot}  # tf2rl's IRLTrainer and Keras' Dense

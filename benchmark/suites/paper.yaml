@@ -77,6 +77,15 @@ algorithms:
         shared_layers: [256, 256]
         reset_progress: first-step
         hyperparameters: &half-cheetah-ppo {learning_rate: 1.0e-4, ent_coef: 0.0}
+  nearest-progress:  # CB-IRL's reward by the nearest kept state (standardised distance), no E: does E matter?
+    params: {reward_scale: experiments, reset_progress: zero}
+    per_domain:
+      mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}
+      acrobot: {learner: PPO, hyperparameters: *acrobot-ppo}
+      lunar-lander: {alpha: 1, reset_progress: first-step, learner: PPO, shared_layers: [256, 256],
+                     hyperparameters: *lunar-lander-ppo}
+      half-cheetah-discrete: {alpha: 1, reset_progress: first-step, learner: PPO, shared_layers: [256, 256],
+                              hyperparameters: *half-cheetah-ppo}
   gaifo-paper:  # every expert state as 1-step pairs; half-cheetah: 10-step expert pairs against 1-step agent pairs
     demonstrations: {subsample: 1}
     params: {disc_schedule: interleaved, disc_init: glorot}  # tf2rl's IRLTrainer and Keras' Dense

@@ -58,6 +58,8 @@ algorithms:
     per_domain: *learners
   difo:
     per_domain: *learners
+  nearest-progress:  # CB-IRL's reward by the nearest kept state (standardised distance), no E: does E matter?
+    per_domain: *learners
   bco: {}
   bc: {}
   random: {}

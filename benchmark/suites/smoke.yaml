@@ -15,6 +15,8 @@ algorithms:
       equality_lr: 5.0e-4
       learner: PPO
       hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}
+  nearest-progress:  # CB-IRL without its Equality Net: the nearest kept state's position
+    params: {learner: PPO, hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}}
   gaifo:  # every expert state, as the paper gave GAIfO
     demonstrations: {subsample: 1}
     params: {learner: PPO, n_envs: 4, hyperparameters: {n_steps: 256, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}}
