@@ -43,17 +43,17 @@ def installed_example(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
     yield tmp_path
     sys.modules.pop("my_lfo.progress", None)
     sys.modules.pop("my_lfo", None)
-    registry._registered.pop("nearest-progress", None)
+    registry._registered.pop("my-progress", None)
 
 
 @pytest.mark.slow
 def test_the_observation_only_example_installs_checks_learns_and_is_recorded(
     installed_example: Path, chain_datasets: Path
 ) -> None:
-    info = {i.name: i for i in registry.describe()}["nearest-progress"]
+    info = {i.name: i for i in registry.describe()}["my-progress"]
     assert (info.origin, info.target) == ("plugin (my-lfo)", "my_lfo.progress:NearestProgress")
     ppo = {"hyperparameters": {"n_steps": 64, "batch_size": 32}}
-    checked = conformance.check("nearest-progress", "BenchChain-v0", 300, ppo, chain_datasets, horizon=30)
+    checked = conformance.check("my-progress", "BenchChain-v0", 300, ppo, chain_datasets, horizon=30)
     assert [r.name for r in checked if r.passed is not True] == []  # it checkpoints too
     suite = installed_example / "suite.yaml"
     suite.write_text("""\
@@ -63,7 +63,7 @@ evaluation: {every: 4000, episodes: 5}
 tasks:
   - {domain: BenchChain-v0, horizon: 30, budget: 4000, demonstrations: {trajectories: 1, subsample: 3}}
 algorithms:
-  nearest-progress: {params: {hyperparameters: {n_steps: 256, batch_size: 64, learning_rate: 1.0e-3}}}
+  my-progress: {params: {hyperparameters: {n_steps: 256, batch_size: 64, learning_rate: 1.0e-3}}}
 """)
     run_suite(load_suite(suite, chain_datasets), installed_example / "out", "serial", dataset_root=chain_datasets,
               console=quiet())  # fmt: skip
