@@ -138,6 +138,10 @@ class AlgorithmSpec(Strict):
     """This algorithm's seeds, instead of the suite's (e.g. fewer for an expensive baseline)."""
     tasks: list[NonNegativeInt] | None = None
     """The tasks this entry runs on, by their index in `tasks` (default: every task)."""
+    learners: Literal["references", "own"] = "references"
+    """In a suite that is `like` another: `references` gives an SB3-learner algorithm, on each domain where it sets
+    no learner key (learner, hyperparameters, n_envs, shared_layers), the learner of that suite's `rl` entry, as its
+    reference baselines have; `own` keeps SB3's defaults or what the entry sets."""
 
     @field_validator("seeds")
     @classmethod
@@ -340,7 +344,45 @@ def _take_from(data: dict[str, Any], lines: dict[Loc, int], folder: Path, file: 
     taken = {key: other[key] for key in LIKE_KEYS if key in other and key not in data}
     for key in taken:
         lines[(key,)] = lines[("like",)]
-    return {**data, **taken}
+    return {**data, **taken, "algorithms": _with_reference_learners(data.get("algorithms"), other)}
+
+
+LEARNER_KEYS = ("learner", "hyperparameters", "n_envs", "shared_layers")
+
+
+def _with_reference_learners(algorithms: Any, other: dict[str, Any]) -> Any:
+    """The entries of a `like` suite, those of SB3-learner algorithms given the other suite's `rl` learner on each
+    domain where they set no learner key (AlgorithmSpec.learners), so that a user's method and the references it is
+    compared with learn with the same learner unless the user asks otherwise."""
+    reference = (other.get("algorithms") or {}).get("rl")
+    if not isinstance(algorithms, dict) or not isinstance(reference, dict):
+        return algorithms
+    base = reference.get("params") or {}
+    learners = {
+        domain: {k: v for k, v in {**base, **(settings or {})}.items() if k in LEARNER_KEYS}
+        for domain, settings in (reference.get("per_domain") or {}).items()
+    }
+    given = {}
+    for name, entry in algorithms.items():
+        entry = entry if isinstance(entry, dict) else {}
+        given[name] = entry
+        try:
+            params_class = registry.get(str(entry.get("algorithm") or name)).Params
+        except registry.RegistryError:
+            continue  # reported where the entries are checked
+        params, per_domain = entry.get("params") or {}, entry.get("per_domain") or {}
+        trains_a_learner = set(LEARNER_KEYS) <= set(params_class.model_fields)  # algorithms.sb3.LearnerParams'
+        if entry.get("learners", "references") != "references" or not trains_a_learner:
+            continue
+        if not (isinstance(params, dict) and isinstance(per_domain, dict)):
+            continue  # the model says what is wrong
+        filled = {**per_domain}
+        for domain, learner in learners.items():
+            own = {**params, **(per_domain.get(domain) or {})}
+            if learner and not any(key in own for key in LEARNER_KEYS):
+                filled[domain] = {**learner, **(per_domain.get(domain) or {})}
+        given[name] = {**entry, "per_domain": filled} if filled else entry
+    return given
 
 
 def _document_loc(data: Any, loc: Loc, missing: bool) -> Loc:

@@ -228,6 +228,24 @@ def test_like_takes_a_suites_tasks_evaluation_and_seeds_where_none_are_given(tmp
         load_suite(path)
 
 
+def test_like_gives_a_learner_based_method_the_references_learners_unless_it_sets_its_own(tmp_path: Path) -> None:
+    path = tmp_path / "mine.yaml"
+    path.write_text(
+        "name: mine\nlike: cbirl-paper-fast\nalgorithms:\n  gaifo: {}\n  bc: {}\n"
+        "  waifo: {learners: own}\n  pwil: {per_domain: {acrobot: {n_envs: 2}}}\n"
+    )
+    mine, shipped = load_suite(path), load_suite("cbirl-paper-fast")
+    gaifo = [{j.id for j in suite.jobs if j.spec["algorithm"] == "gaifo"} for suite in (mine, shipped)]
+    assert gaifo[0] == gaifo[1]  # the very jobs of the shipped gaifo, which has the references' learners
+    learners = {(j.spec["algorithm"], j.spec["domain"]): j.spec["params"].get("learner") for j in mine.jobs}
+    assert learners["gaifo", "mountain-car"] == "DQN" and learners["gaifo", "acrobot"] == "PPO"  # as shipped `rl`
+    assert learners["waifo", "mountain-car"] == "PPO"  # its own: the default learner
+    assert learners["pwil", "mountain-car"] == "DQN" and learners["pwil", "acrobot"] == "PPO"
+    pwil_acrobot = next(j for j in mine.jobs if j.spec["algorithm"] == "pwil" and j.spec["domain"] == "acrobot")
+    assert pwil_acrobot.spec["params"]["n_envs"] == 2 and pwil_acrobot.spec["params"]["hyperparameters"] == {}
+    assert learners["bc", "acrobot"] is None  # no learner to give
+
+
 def test_a_parameter_added_as_omit_at_default_enters_the_spec_only_when_set() -> None:
     """So that adding a parameter to an algorithm leaves its stored jobs' ids as they were."""
 
