@@ -152,9 +152,10 @@ def _parser() -> argparse.ArgumentParser:
         "status",
         help="done / failed / missing jobs of a results folder",
         formatter_class=raw,
-        epilog="example:\n  bench status results/smoke",
+        epilog="examples:\n  bench status results/smoke\n  bench status results/smoke --traceback",
     )
     status.add_argument("results", type=Path)
+    status.add_argument("--traceback", action="store_true", help="print each failed job's traceback too")
 
     reproduce = sub.add_parser(
         "reproduce",
@@ -379,6 +380,8 @@ def _render_report(
     built = report.build(results, reps, seed, references=references or [], diagnostics=diagnostics)
     for line in built.references_refused:
         Console(stderr=True, soft_wrap=True).print("[yellow]refused:[/]", Text(line))
+    for line in built.references_unequal:
+        Console(stderr=True, soft_wrap=True).print("[yellow]unequal:[/]", Text(line))
     files = report.render(built, out)
     console.print("report: " + ", ".join(str(f) for f in files))
 
@@ -555,7 +558,9 @@ def cmd_status(args: argparse.Namespace) -> int:
         f"{len(failed)} failed, {len(missing)} missing"
     )
     for record in failed:
-        console.print("[red]failed[/]", Text(f"{record['label']}: {record['error']}"))
+        console.print("[red]failed[/]", Text(f"{record['label']} ({record['job_id']}): {record['error']}"))
+        if args.traceback:
+            console.print(Text(str(record.get("traceback") or "(no traceback stored)").rstrip()), soft_wrap=True)
     for job_id in sorted(stale, key=lambda job_id: planned[job_id]["label"]):
         console.print(f"[yellow]stale[/]   {planned[job_id]['label']}: made by other code than this checkout's")
     for label in missing:

@@ -64,6 +64,7 @@ class Report:
     diagnostics: pd.DataFrame  # when asked: task, algorithm, seed, step, name, value (what training logged)
     references_added: list[str]  # reference rows placed beside these results: task, algorithms, folder
     references_refused: list[str]  # reference folders or tasks refused, with the reason
+    references_unequal: list[str]  # methods here that learn with another learner than the references' rl
     claims: list[claims.Claim]  # the paper's claims that these runs bear on, with evidence and verdict
     cost: pd.DataFrame  # job_cost: task, algorithm, jobs, minutes per job, CPU-hours
     provenance: dict[str, Any]
@@ -194,6 +195,7 @@ def build(
         diagnostics=labelled_diagnostics(store, planned) if diagnostics else pd.DataFrame(),
         references_added=joined.added,
         references_refused=joined.refused,
+        references_unequal=joined.unequal,
         claims=claims.evaluate(rows, reps, seed),
         cost=job_cost(rows, records),
         provenance=provenance(

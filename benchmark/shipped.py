@@ -53,6 +53,7 @@ class Joined:
     added: list[str] = field(default_factory=list)
     refused: list[str] = field(default_factory=list)
     stale: list[str] = field(default_factory=list)  # labels of reference jobs made by other code than this checkout
+    unequal: list[str] = field(default_factory=list)  # the user's methods that learn with another learner than `rl`
 
 
 def join(store: Store, references: list[Path]) -> Joined:
@@ -85,8 +86,38 @@ def join(store: Store, references: list[Path]) -> Joined:
             joined.records = pd.concat([joined.records, their_records[their_records["job_id"].isin(ids)]])
             names = ", ".join(sorted(set(chosen["algorithm"])))
             joined.added.append(f"{task}: {names} from {reference}")
+            mine_here = records[records["job_id"].isin(set(rows.loc[rows["task"] == task, "job_id"]))]
+            joined.unequal += unequal_learners(mine_here, their_records[their_records["job_id"].isin(ids)], task)
             joined.stale += sorted(planned[job_id]["label"] for job_id in ids & stale)
         if not any(str(reference) in line for line in joined.added + joined.refused):
             joined.refused.append(f"{reference}: none of its tasks is one of these results' tasks")
     joined.records = joined.records.reset_index(drop=True)
     return joined
+
+
+LEARNER_KEYS = ("learner", "hyperparameters", "n_envs", "shared_layers")
+
+
+def _learners(records: pd.DataFrame) -> dict[str, dict[str, Any]]:
+    """Each algorithm's learner settings (those of its first done job), for those that have a learner."""
+    learners: dict[str, dict[str, Any]] = {}
+    for record in records.to_dict("records") if not records.empty else []:
+        spec = json.loads(record["spec"])
+        if record["status"] == "done" and "learner" in spec["params"]:
+            learners.setdefault(record["algorithm"], {k: spec["params"].get(k) for k in LEARNER_KEYS})
+    return learners
+
+
+def unequal_learners(mine: pd.DataFrame, theirs: pd.DataFrame, task: str) -> list[str]:
+    """One line per method of the user's (`mine`: its job records on `task`) that learns with other learner settings
+    than the reference `rl` placed beside it (`theirs`): a difference of learners, not of methods, would show."""
+    reference = _learners(theirs).get("rl")
+    if reference is None:
+        return []
+    lines = []
+    for algorithm, settings in sorted(_learners(mine).items()):
+        differs = [key for key in LEARNER_KEYS if settings[key] != reference[key]]
+        if differs and algorithm != "rl":
+            detail = "; ".join(f"{key} {settings[key]} here, {reference[key]} for the references" for key in differs)
+            lines.append(f"{task}: {algorithm} learns with another learner than the references' rl ({detail})")
+    return lines

@@ -66,6 +66,17 @@ def test_done_and_failed_records_read_as_one_table(tmp_path: Path) -> None:
     assert sorted(records["status"]) == ["done"] * 2 + ["failed"] * 2
 
 
+def test_status_prints_a_failed_jobs_traceback_when_asked(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path, results = suite(tmp_path, "  test-crash: {}\n"), tmp_path / "out"
+    assert run(path, results) == 1
+    capsys.readouterr()
+    assert main(["status", str(results)]) == 1
+    assert "planted failure" in capsys.readouterr().out  # the error, in one line
+    assert main(["status", str(results), "--traceback"]) == 1
+    shown = capsys.readouterr().out
+    assert "Traceback (most recent call last)" in shown and 'raise RuntimeError("planted failure")' in shown
+
+
 def test_a_results_folder_that_cannot_be_written_exits_with_its_own_status(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -62,6 +62,22 @@ def test_another_protocol_is_refused_with_what_differs(folders: dict[str, Path],
     assert "**refused**" in (out / "report.md").read_text()
 
 
+def test_a_method_that_learns_with_another_learner_than_the_references_is_named(tmp_path: Path) -> None:
+    ppo = "{learner: PPO, hyperparameters: {n_steps: %d}}"
+    theirs = results(tmp_path / "theirs", "reference", f"  rl: {{params: {ppo % 64}}}")
+    mine = results(
+        tmp_path / "mine",
+        "mine",
+        f"  nearest-progress: {{params: {ppo % 128}}}\n"
+        f"  same: {{algorithm: nearest-progress, params: {ppo % 64}}}",
+    )
+    built = report.build(mine / "results", reps=50, references=[theirs])
+    assert built.references_unequal == [
+        "mountain-car n1 k10: nearest-progress learns with another learner than the references' rl (hyperparameters "
+        "{'n_steps': 128} here, {'n_steps': 64} for the references)"
+    ]  # `same`, with the references' learner, is not named
+
+
 def test_compare_reads_a_shipped_report_folder(folders: dict[str, Path]) -> None:
     from benchmark.compare import load_rows
 
