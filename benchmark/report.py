@@ -65,6 +65,7 @@ class Report:
     references_added: list[str]  # reference rows placed beside these results: task, algorithms, folder
     references_refused: list[str]  # reference folders or tasks refused, with the reason
     references_unequal: list[str]  # methods here that learn with another learner than the references' rl
+    versus: pd.DataFrame  # versus_references: each of the user's methods against each reference, per task
     claims: list[claims.Claim]  # the paper's claims that these runs bear on, with evidence and verdict
     cost: pd.DataFrame  # job_cost: task, algorithm, jobs, minutes per job, CPU-hours
     provenance: dict[str, Any]
@@ -196,6 +197,7 @@ def build(
         references_added=joined.added,
         references_refused=joined.refused,
         references_unequal=joined.unequal,
+        versus=versus_references(scores, store.rows(), reps, seed) if joined.added else pd.DataFrame(),
         claims=claims.evaluate(rows, reps, seed),
         cost=job_cost(rows, records),
         provenance=provenance(
@@ -372,6 +374,26 @@ def sweep_limits(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFr
     return table.pivot(index="algorithm", columns="sweep", values="learns up to") if records else pd.DataFrame()
 
 
+def versus_references(scores: pd.DataFrame, own_rows: pd.DataFrame, reps: int, seed: int) -> pd.DataFrame:
+    """Per task, each method of the results folder's own against each reference placed beside it (`--with`): task,
+    yours, reference, runs (the fewer of the two), and statistics.against's p and diff with their intervals."""
+    own = set(zip(own_rows["task"], own_rows["algorithm"], strict=True))
+    records = []
+    for task, group in scores.groupby("task"):
+        runs = {name: g.sort_values("seed")["score"].to_numpy() for name, g in group.groupby("algorithm")}
+        for yours in sorted(name for name in runs if (task, name) in own):
+            for reference in sorted(name for name in runs if (task, name) not in own):
+                pair = statistics.against(runs[yours], runs[reference], reps, seed)
+                fewer = min(len(runs[yours]), len(runs[reference]))
+                records.append({"task": task, "yours": yours, "reference": reference, "runs": fewer, **pair})
+    return pd.DataFrame(records)
+
+
+def pair_cell(point: float, lower: float, upper: float, runs: int) -> str:
+    """A comparison's estimate with its CI, which fewer than MIN_RUNS_INTERVAL runs a side do not give."""
+    return interval(point, lower, upper) if runs >= statistics.MIN_RUNS_INTERVAL else f"{number(point)} (no CI)"
+
+
 def scale_references(rows: pd.DataFrame) -> dict[str, tuple[float, float]]:
     """Per task, the (random, expert) returns its rows were scaled with (its dataset's, whoever's expert made it),
     read back from the rows themselves: scaled = (return - random) / (expert - random) through the task's lowest
@@ -524,6 +546,7 @@ def render(report: Report, out: Path) -> list[Path]:
         "number": number,
         "interval": interval,
         "iqm_cell": iqm_cell,
+        "pair_cell": pair_cell,
         "min_runs_interval": statistics.MIN_RUNS_INTERVAL,
         "steps": steps,
         "fewest_runs": claims.FEWEST_RUNS,

@@ -149,6 +149,30 @@ def probability_of_improvement(matrices: dict[str, np.ndarray]) -> pd.DataFrame:
     return table
 
 
+def against(mine: np.ndarray, theirs: np.ndarray, reps: int, seed: int) -> dict[str, float]:
+    """One method's final run scores against another's on one task, each with its 95% stratified-bootstrap interval
+    (rliable; the two sets of runs resampled independently).
+
+    Args:
+        mine: (runs,) final scores of one method.
+        theirs: (runs,) final scores of the other.
+        reps: bootstrap repetitions.
+        seed: seeds numpy's global generator, which rliable draws from.
+
+    Returns:
+        p (P(a run of mine scores higher than one of theirs), ties half), p lo, p hi, and diff (IQM(mine) -
+        IQM(theirs)), diff lo, diff hi."""
+    from rliable import library, metrics
+
+    def func(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+        return np.array([metrics.probability_of_improvement(x, y), iqm(x) - iqm(y)])
+
+    with numpy_seeded(seed):
+        points, intervals = library.get_interval_estimates({"pair": [mine[:, None], theirs[:, None]]}, func, reps=reps)
+    (p, diff), ((p_lo, diff_lo), (p_hi, diff_hi)) = points["pair"], intervals["pair"]
+    return {"p": p, "p lo": p_lo, "p hi": p_hi, "diff": diff, "diff lo": diff_lo, "diff hi": diff_hi}
+
+
 def performance_profiles(
     matrices: dict[str, np.ndarray], taus: np.ndarray, reps: int, seed: int
 ) -> dict[str, tuple[np.ndarray, np.ndarray]]:

@@ -49,6 +49,14 @@ def test_shipped_rows_of_the_same_task_stand_beside_mine(folders: dict[str, Path
     assert set(built.rows.loc[built.rows["algorithm"] == "expert", "suite"]) == {"reference"}
     assert built.references_added == [f"mountain-car n1 k10: expert from {folders['shipped']}"]
     assert built.missing == [] and built.failed == []
+    versus = built.versus.set_index("yours")
+    assert list(versus.index) == ["random", "test-greedy"] and set(versus["reference"]) == {"expert"}
+    assert versus.loc["random", "p"] == 0 and versus.loc["random", "diff"] < -0.9  # random never beats the expert
+    assert (versus["runs"] == 2).all()  # so the report shows no interval
+    assert built.references_unequal == []
+    out = folders["mine"].parent / "versus"
+    report.render(built, out)
+    assert "| mountain-car n1 k10 | random | expert | 0.00 (no CI) | -1.0" in (out / "report.md").read_text()
 
 
 def test_another_protocol_is_refused_with_what_differs(folders: dict[str, Path], capsys: pytest.CaptureFixture) -> None:
@@ -68,8 +76,7 @@ def test_a_method_that_learns_with_another_learner_than_the_references_is_named(
     mine = results(
         tmp_path / "mine",
         "mine",
-        f"  nearest-progress: {{params: {ppo % 128}}}\n"
-        f"  same: {{algorithm: nearest-progress, params: {ppo % 64}}}",
+        f"  nearest-progress: {{params: {ppo % 128}}}\n  same: {{algorithm: nearest-progress, params: {ppo % 64}}}",
     )
     built = report.build(mine / "results", reps=50, references=[theirs])
     assert built.references_unequal == [
