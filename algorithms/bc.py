@@ -8,7 +8,7 @@ trajectories starve. It uses no env step; the harness evaluates the cloned polic
 from __future__ import annotations
 
 import warnings
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -16,6 +16,7 @@ from pydantic import Field
 
 from benchmark.protocol import Algorithm, Capability, Params, TrainingContext
 from benchmark.registry import register
+from benchmark.search import Dimension, Float, Int
 
 
 class BCParams(Params):
@@ -27,6 +28,12 @@ class BCParams(Params):
     """Adam learning rate."""
     net_arch: list[int] = Field(default_factory=lambda: [32, 32])
     """Hidden layers of the policy (imitation's default FeedForward32Policy is [32, 32])."""
+
+    search_space: ClassVar[dict[str, Dimension]] = {
+        "learning_rate": Float(1e-4, 1e-2, log=True),
+        "updates": Int(500, 10_000, log=True),
+    }
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 def transitions(observations: np.ndarray, actions: np.ndarray) -> Any:

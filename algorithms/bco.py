@@ -20,7 +20,7 @@ With k = 1 it is the original BCO.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -31,6 +31,7 @@ from torch import nn
 from algorithms.bc import BCParams, Cloner
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
+from benchmark.search import Dimension, Float
 
 
 class BCOParams(BCParams):
@@ -50,6 +51,9 @@ class BCOParams(BCParams):
     """Adam learning rate of the inverse model."""
     inverse_batch_size: int = Field(256, ge=1)
     """Minibatch size of the inverse model."""
+
+    search_space: ClassVar[dict[str, Dimension]] = {**BCParams.search_space, "inverse_lr": Float(1e-4, 1e-2, log=True)}
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 class InverseDynamics:

@@ -10,7 +10,7 @@ only (gaifo's CurrentState, or shared layers reading it).
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -19,6 +19,7 @@ from algorithms.gaifo import CurrentState, StridedObservation, expert_pairs
 from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
+from benchmark.search import Dimension, Float
 
 
 class DensityParams(LearnerParams):
@@ -32,6 +33,12 @@ class DensityParams(LearnerParams):
     """Standardise the pairs with the expert's mean and spread before fitting (imitation's default)."""
     absorbing: Literal["occupancy", "once", "none"] = "occupancy"
     """The expert's absorbing pairs (s_T, s_T), as `gaifo`'s."""
+
+    search_space: ClassVar[dict[str, Dimension]] = {
+        **LearnerParams.search_space,
+        "kernel_bandwidth": Float(0.05, 5.0, log=True),
+    }
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 @register("density")

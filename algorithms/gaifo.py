@@ -23,7 +23,7 @@ import tempfile
 from collections import deque
 from collections.abc import Callable, Iterator, Mapping
 from functools import cached_property
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -40,6 +40,7 @@ from algorithms.sb3 import LEARNERS, LearnerParams, learner_state, load_learner_
 from benchmark.datasets import Demonstrations
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
+from benchmark.search import Dimension, Float, Int
 
 OFF_POLICY_ROUND_STEPS = 1000
 OFF_POLICY_LEARNERS = ("DQN", "SAC", "TD3", "DDPG")
@@ -92,6 +93,13 @@ class GAIfOParams(LearnerParams):
             learners = ", ".join(OFF_POLICY_LEARNERS)
             raise ValueError(f"disc_schedule interleaved needs an off-policy learner ({learners})")
         return self
+
+    search_space: ClassVar[dict[str, Dimension]] = {
+        **LearnerParams.search_space,
+        "disc_lr": Float(1e-6, 1e-3, log=True),
+        "disc_updates": Int(1, 8),
+    }
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 # tf2rl's DQN as the paper's GAIfO ran it (units 256-256, constant epsilon 0.1, 10k random warm-up steps, a target

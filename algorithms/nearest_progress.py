@@ -20,6 +20,7 @@ from algorithms.cbirl.algorithm import CaseBaseRewardEnv
 from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
+from benchmark.search import Dimension, Float
 
 
 class NearestProgressParams(LearnerParams):
@@ -34,6 +35,9 @@ class NearestProgressParams(LearnerParams):
     reset_progress: Literal["reward", "zero", "first-step"] = "reward"
     """r_pre at an episode's first state, as CB-IRL's."""
     eval_episode_every: ClassVar[int] = 0  # CB-IRL's greedy episodes train E, which this method has not
+
+    search_space: ClassVar[dict[str, Dimension]] = {**LearnerParams.search_space, "alpha": Float(0.0, 1.0)}
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 class NearestCaseReward:

@@ -12,7 +12,7 @@ by hand: no library of the field has PWIL's online greedy coupling.
 
 from __future__ import annotations
 
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
@@ -23,6 +23,7 @@ from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learne
 from benchmark.datasets import Demonstrations
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
+from benchmark.search import Dimension, Float
 
 
 class PWILParams(LearnerParams):
@@ -34,6 +35,13 @@ class PWILParams(LearnerParams):
     """Sharpness of the reward (the paper's 5)."""
     absorbing: Literal["occupancy", "once", "none"] = "occupancy"
     """The expert's absorbing final state as extra atoms: its share of the fixed-horizon occupancy (as `gaifo`)."""
+
+    search_space: ClassVar[dict[str, Dimension]] = {
+        **LearnerParams.search_space,
+        "alpha": Float(0.5, 20.0, log=True),
+        "beta": Float(0.5, 20.0, log=True),
+    }
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 def expert_atoms(demonstrations: Demonstrations, horizon: int, absorbing: str) -> np.ndarray:

@@ -7,7 +7,7 @@ The supported helpers for plugins (documented in algorithms/README.md): `Learner
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from typing import Any
+from typing import Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -26,6 +26,7 @@ from torch import nn
 
 from algorithms.lean_policy import LeanCategoricalPolicy, run_layers
 from benchmark.protocol import Params
+from benchmark.search import Dimension, Float
 
 LEARNERS = ("PPO", "A2C", "DQN", "SAC", "TD3", "DDPG")
 
@@ -43,6 +44,9 @@ class LearnerParams(Params):
     """Hidden layers shared by an actor-critic's policy and value function, as SB3 < 1.8 built
     `net_arch=[256, 256]` (the authors' SB3 1.4); None: the networks of `policy_kwargs.net_arch`, which SB3 2.x
     keeps separate."""
+
+    search_space: ClassVar[dict[str, Dimension]] = {"hyperparameters.learning_rate": Float(1e-5, 3e-3, log=True)}
+    """What `bench tune` searches (benchmark.tuning): the learner's learning rate; a method adds its own."""
 
 
 class SharedLayers(BaseFeaturesExtractor):

@@ -9,7 +9,7 @@ NeurIPS 2024). Pairs, stride, absorbing pairs and replay relabelling are `gaifo`
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Any, ClassVar
 
 import torch
 from pydantic import Field
@@ -17,6 +17,7 @@ from pydantic import Field
 from algorithms.discriminators import accuracies, loss_trainer
 from algorithms.gaifo import GAIfO, GAIfOParams
 from benchmark.registry import register
+from benchmark.search import Dimension, Float
 
 
 class WAIfOParams(GAIfOParams):
@@ -30,6 +31,12 @@ class WAIfOParams(GAIfOParams):
     """Adam's betas of the critic (WGAN-GP: 0.5 or 0, and 0.9)."""
     disc_updates: int = Field(5, ge=1)
     """Critic steps per round (WGAN-GP's n_critic, 5)."""
+
+    search_space: ClassVar[dict[str, Dimension]] = {
+        **GAIfOParams.search_space,
+        "gp_weight": Float(1.0, 100.0, log=True),
+    }
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 def wasserstein_trainer(gp_weight: float) -> type:

@@ -15,12 +15,13 @@ import gymnasium as gym
 from rich.console import Console
 from rich.text import Text
 
-from benchmark import cost, datasets, registry, spec
+from benchmark import cost, datasets, registry, spec, tuning
 from benchmark.domains import PAPER_DOMAINS, DomainError, make_gym
 from benchmark.executors import ExecutorError, executor_names, get_executor
 from benchmark.report import ReportError
 from benchmark.scheduler import compact_table
 from benchmark.store import ResultsUnusable
+from benchmark.tuning import TuningError
 
 console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
 USER_ERRORS = (
@@ -31,6 +32,7 @@ USER_ERRORS = (
     FileNotFoundError,
     ReportError,
     ExecutorError,
+    TuningError,
 )
 # Exit statuses, one meaning each (the README's command-line reference lists them).
 EXIT_FAILED = 1  # a job failed (bench run); jobs failed, missing or stale (bench status); a regression (compare)
@@ -147,6 +149,20 @@ def _parser() -> argparse.ArgumentParser:
         epilog="examples:\n  bench list\n  bench list algorithms",
     )
     listing.add_argument("what", nargs="?", choices=("domains", "algorithms", "suites"))
+
+    tune = sub.add_parser(
+        "tune",
+        help="tune an algorithm entry's hyperparameters on one domain (Optuna; resumable)",
+        formatter_class=raw,
+        epilog="example:\n  bench tune cbirl-paper-fast --algorithm gaifo --domain acrobot --trials 20 --seeds 2\n"
+        "the study and its best.json go to <results>/_tune/<algorithm>-<domain>/; rerun the same command to resume",
+    )
+    tune.add_argument("suite", help="a suite file, or the name of a built-in suite")
+    tune.add_argument("--algorithm", required=True, help="the suite's algorithm entry to tune")
+    tune.add_argument("--domain", required=True, help="tuned on the suite's first task of this domain")
+    tune.add_argument("--trials", type=int, default=tuning.TRIALS, help=f"trials (default {tuning.TRIALS})")
+    tune.add_argument("--seeds", type=int, default=tuning.SEEDS, help=f"tuning seeds a trial (default {tuning.SEEDS})")
+    tune.add_argument("--results", type=Path, help="results folder (default: results/<suite name>/)")
 
     status = sub.add_parser(
         "status",
@@ -539,6 +555,21 @@ def _space(space: object) -> str:
     return f"Box{shape}" if type(space).__name__ == "Box" else str(space)
 
 
+def cmd_tune(args: argparse.Namespace) -> int:
+    suite = spec.load_suite(args.suite)
+    if args.trials < 1 or args.seeds < 1:
+        raise TuningError("--trials and --seeds must be at least 1")
+    results = args.results or Path("results") / suite.name
+    record = tuning.tune(suite, args.algorithm, args.domain, results, args.trials, args.seeds)
+    console.print(
+        f"{record.suite} {record.algorithm} on {record.task}: {record.finished} trials finished, {record.pruned} "
+        f"pruned, each up to {len(record.seeds)} seeds x {record.steps_per_job:,} steps (tuning seeds "
+        f"{record.seeds}); best mean final scaled return {record.best_value:.3f} with {record.best_params}"
+    )
+    console.print(f"record: {results / '_tune' / f'{args.algorithm}-{args.domain}' / 'best.json'}")
+    return 0
+
+
 def cmd_status(args: argparse.Namespace) -> int:
     from benchmark.store import Store
 
@@ -675,6 +706,7 @@ COMMANDS = {
     "compare": cmd_compare,
     "datasets": cmd_datasets,
     "reproduce": cmd_reproduce,
+    "tune": cmd_tune,
 }
 
 if __name__ == "__main__":

@@ -66,6 +66,7 @@ class Report:
     references_refused: list[str]  # reference folders or tasks refused, with the reason
     references_unequal: list[str]  # methods here that learn with another learner than the references' rl
     versus: pd.DataFrame  # versus_references: each of the user's methods against each reference, per task
+    tuning: list[str]  # tuning_lines: per algorithm, whether it was tuned (bench tune) and on what budget
     claims: list[claims.Claim]  # the paper's claims that these runs bear on, with evidence and verdict
     cost: pd.DataFrame  # job_cost: task, algorithm, jobs, minutes per job, CPU-hours
     provenance: dict[str, Any]
@@ -198,6 +199,7 @@ def build(
         references_refused=joined.refused,
         references_unequal=joined.unequal,
         versus=versus_references(scores, store.rows(), reps, seed) if joined.added else pd.DataFrame(),
+        tuning=tuning_lines(records),
         claims=claims.evaluate(rows, reps, seed),
         cost=job_cost(rows, records),
         provenance=provenance(
@@ -372,6 +374,26 @@ def sweep_limits(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFr
                 records.append({"sweep": name, "algorithm": algorithm, "learns up to": limit})
     table = pd.DataFrame(records, columns=["sweep", "algorithm", "learns up to"])
     return table.pivot(index="algorithm", columns="sweep", values="learns up to") if records else pd.DataFrame()
+
+
+def tuning_lines(records: pd.DataFrame) -> list[str]:
+    """Per algorithm with done jobs: tuned by `bench tune` (the study's task, trials and steps a trial), or not; []
+    when none was, which the report says in one line."""
+    studies: dict[str, set[str]] = {}
+    for record in records.to_dict("records") if not records.empty else []:
+        if record["status"] == "done":
+            study = json.loads(record["spec"]).get("tuned")
+            studies.setdefault(record["algorithm"], set()).add(
+                ""
+                if study is None
+                else f"tuned on {study['task']} of {study['suite']}: {study['trials']} trials ({study['pruned']} "
+                f"pruned) of up to {len(study['seeds'])} seeds x {study['steps_per_job']:,} steps"
+            )
+    if not any(any(lines) for lines in studies.values()):
+        return []
+    return [
+        f"{name}: {'; '.join(sorted(s for s in lines if s)) or 'not tuned'}" for name, lines in sorted(studies.items())
+    ]
 
 
 def versus_references(scores: pd.DataFrame, own_rows: pd.DataFrame, reps: int, seed: int) -> pd.DataFrame:

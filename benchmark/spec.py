@@ -21,7 +21,7 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from pathlib import Path
 from typing import Annotated, Any, Literal
@@ -42,6 +42,7 @@ from pydantic import (
 
 from benchmark import datasets, grid, registry, validation
 from benchmark.domains import PAPER_DOMAINS, Domain, DomainError, get_domain
+from benchmark.search import with_sampled
 
 BUILTIN_SUITES = Path(__file__).resolve().parent / "suites"
 
@@ -138,6 +139,9 @@ class AlgorithmSpec(Strict):
     """This algorithm's seeds, instead of the suite's (e.g. fewer for an expensive baseline)."""
     tasks: list[NonNegativeInt] | None = None
     """The tasks this entry runs on, by their index in `tasks` (default: every task)."""
+    tuned: str | None = None
+    """A folder of `bench tune` studies (<folder>/<entry>-<domain>/best.json; relative to the suite file): each
+    domain's best configuration over the entry's params, and each job's spec says it was tuned and on what budget."""
     learners: Literal["references", "own"] = "references"
     """In a suite that is `like` another: `references` gives an SB3-learner algorithm, on each domain where it sets
     no learner key (learner, hyperparameters, n_envs, shared_layers), the learner of that suite's `rl` entry, as its
@@ -553,7 +557,16 @@ def _expand(
             )
         for variant in variants:
             if variant.label in classes and (variant.entry.tasks is None or t in variant.entry.tasks):
-                jobs += _jobs(spec, t, task, task_name, domain, dataset, variant, classes[variant.label], problem, warn)
+                tuned = _tuned(variant, task.domain, folder, problem)
+                if tuned is not None:
+                    variant, study = tuned
+                cls = classes[variant.label]
+                made = _jobs(spec, t, task, task_name, domain, dataset, variant, cls, problem, warn)
+                jobs += (
+                    [Job(j.suite, {**j.spec, "tuned": study}, j.task, j.sees_more, j.dataset) for j in made]
+                    if (tuned is not None)
+                    else made
+                )
     return list({job.id: job for job in jobs}.values())  # a task listed twice is one set of jobs
 
 
@@ -602,6 +615,26 @@ def _space_problem(cls: type, domain: Domain, learner: str | None) -> str | None
 
 def _names(spaces: tuple[type, ...]) -> str:
     return " or ".join(space.__name__ for space in spaces)
+
+
+def _tuned(
+    variant: grid.Variant, domain: str, folder: Path, problem: Callable[[Loc, str], None]
+) -> tuple[grid.Variant, dict[str, Any]] | None:
+    """A variant whose entry asks for `tuned` configurations, with the best of its study on `domain` over its
+    parameters there, and what the job's spec records of the study; None where it does not ask (or has no study,
+    a problem)."""
+    if variant.entry.tuned is None:
+        return None
+    path = folder / variant.entry.tuned / f"{variant.name}-{domain}" / "best.json"
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, ValueError) as error:
+        problem(("algorithms", variant.name, "tuned"), f"no readable study for {domain}: {path} ({error})")
+        return None
+    entry = variant.entry.model_dump()
+    entry = AlgorithmSpec.model_validate({**entry, **with_sampled(entry, domain, record["best_params"])})
+    study = {key: record[key] for key in ("suite", "task", "trials", "finished", "pruned", "seeds", "steps_per_job")}
+    return replace(variant, entry=entry), study
 
 
 def _jobs(

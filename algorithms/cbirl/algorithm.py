@@ -16,7 +16,7 @@ as in the authors' code (newEnvironment.step in CB-IRL/CB_IRL.py of github.com/J
 from __future__ import annotations
 
 from collections import deque
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import gymnasium as gym
 import numpy as np
@@ -29,6 +29,7 @@ from algorithms.cbirl.reward import CaseBaseReward
 from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
+from benchmark.search import Dimension, Float, Int
 
 
 class CBIRLParams(LearnerParams):
@@ -82,6 +83,14 @@ class CBIRLParams(LearnerParams):
     """Every this many of the learner's steps, one deterministic episode of the policy (in a new env of the task,
     its steps counted against the budget) also enters E's buffer and trains E, as the episode of the authors'
     EvalCallback did in their training env every 10,000 steps; 0 (ours): E sees the learner's episodes only."""
+
+    search_space: ClassVar[dict[str, Dimension]] = {
+        **LearnerParams.search_space,
+        "tau": Float(1e-3, 0.9, log=True),
+        "equality_lr": Float(1e-5, 1e-2, log=True),
+        "window_frame": Int(5, 50),
+    }
+    """What `bench tune` searches (benchmark.tuning)."""
 
 
 class CaseBaseRewardEnv(VecEnvWrapper):
