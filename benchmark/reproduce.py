@@ -97,7 +97,7 @@ def reproduce(
     records, base, reruns = _indexed(reference), _indexed(baseline or reference), _indexed(scratch)
     stored_done, rerun_done = reference.done_ids(), scratch.done_ids()  # read once: a job table is many files
     base_done = baseline.done_ids() if baseline is not None else stored_done
-    current: dict[str, str | None] = {}  # this checkout's code fingerprint of each algorithm
+    current: dict[str, str | None] = {}  # this checkout's code fingerprint of each job, as bench status computes it
     for job_id in job_ids:
         if job_id not in records.index:
             raise ReproduceError(f"{reference.root}: no stored job {job_id}")
@@ -122,10 +122,8 @@ def reproduce(
                 f"{base.at[job_id, 'code']}, neither the stored job's {records.at[job_id, 'code']} nor recorded as "
                 "equivalent to it"
             )
-        algorithm = _registered(records.at[job_id, "spec"])
-        if algorithm not in current:
-            current[algorithm] = code_fingerprint(registry.get(algorithm))["code"]
-        if job_id in rerun_done and reruns.at[job_id, "code"] != current[algorithm]:
+        current[job_id] = _current_code(records.loc[job_id])
+        if job_id in rerun_done and reruns.at[job_id, "code"] != current[job_id]:
             raise ReproduceError(
                 f"{scratch.root}: job {job_id} was rerun there by code {reruns.at[job_id, 'code']}, not by this "
                 "checkout's: rerun into another folder"
@@ -154,7 +152,7 @@ def reproduce(
                 record["label"],
                 algorithm,
                 base.at[job_id, "code"],
-                current[algorithm],
+                current[job_id],
                 rows,
                 diagnostics,
                 against,
@@ -162,6 +160,14 @@ def reproduce(
             )
         )
     return results
+
+
+def _current_code(record: pd.Series) -> str | None:
+    """This checkout's fingerprint of a stored job's algorithm, with the modules the job imported at run time (as
+    Store.code_status computes it): what a matching rerun's equivalence record must name."""
+    parts = json.loads(record["code_parts"]) if isinstance(record.get("code_parts"), str) else {}
+    modules = tuple((parts.get("imported_modules") or "").split())
+    return code_fingerprint(registry.get(_registered(record["spec"])), modules)["code"]
 
 
 def _registered(spec: str) -> str:

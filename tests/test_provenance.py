@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import functools
 import importlib
+import json
 import sys
 from pathlib import Path
 
@@ -300,3 +301,40 @@ def test_the_commit_is_dirty_for_changed_code_but_not_for_files_it_is_told_to_ig
     assert provenance.git_state(tmp_path, ("record.json",))["dirty"] is True
     assert reproduce._shown(provenance.REPOSITORY / "reports" / "x") == "reports/x"
     assert reproduce._shown(tmp_path / "x") == str(tmp_path / "x")  # outside the repository: as given
+
+
+def test_an_accepted_change_covers_a_job_that_imported_code_at_run_time(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The equivalence record names the fingerprint bench status computes for the job (with its dynamic imports),
+    not the algorithm's static one, or the accepted job would stay stale."""
+    monkeypatch.setattr(equivalence, "RECORD", tmp_path / "equivalent_code.json")
+    package = tmp_path / "dynpkg"
+    package.mkdir()
+    (package / "__init__.py").write_text("")
+    (package / "extra.py").write_text("ACTION = 0\n")
+    body = PLUGIN.replace("from stalehelper import ACTION\n", "import importlib\n").replace(
+        "pass  # nothing to learn", "self.action = importlib.import_module('dynpkg.extra').ACTION"
+    ).replace('register("test-stale")', 'register("test-dynamic")').replace("ACTION)", "self.action)")
+    (package / "mod.py").write_text(body)
+    monkeypatch.syspath_prepend(str(tmp_path))
+    importlib.import_module("dynpkg.mod")
+    try:
+        (tmp_path / "suite.yaml").write_text(SUITE.replace("test-stale", "test-dynamic"))
+        results = tmp_path / "out"
+        run_suite(load_suite(tmp_path / "suite.yaml"), results, executor="serial", console=quiet())
+        (record,) = Store(results).records().query("algorithm == 'test-dynamic'").to_dict("records")
+        assert json.loads(record["code_parts"])["imported_modules"] == "dynpkg.extra"
+        (package / "mod.py").write_text(body + "\nUNUSED = 1  # other code, the same behaviour\n")
+        registry._registered.pop("test-dynamic")  # imported afresh, as a new process would
+        sys.modules.pop("dynpkg.mod")
+        provenance.code_fingerprint.cache_clear()
+        provenance._static_code.cache_clear()
+        importlib.import_module("dynpkg.mod")
+        assert len(Store(results).stale_ids()) == 1
+        assert main(["reproduce", str(results), "--into", str(tmp_path / "reruns"), "--accept"]) == 0
+        assert Store(results).stale_ids() == set()
+    finally:
+        for name in ("dynpkg.mod", "dynpkg.extra", "dynpkg"):
+            sys.modules.pop(name, None)
+        registry._registered.pop("test-dynamic", None)
