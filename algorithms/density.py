@@ -14,9 +14,11 @@ from typing import Any, ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
+from stable_baselines3.common.vec_env import VecEnv
 
 from algorithms.gaifo import CurrentState, StridedObservation, expert_pairs
 from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
+from benchmark.datasets import Demonstrations
 from benchmark.protocol import Algorithm, TrainingContext
 from benchmark.registry import register
 from benchmark.search import Dimension, Float
@@ -49,34 +51,13 @@ class StatePairDensity(Algorithm):
     params: DensityParams
 
     def __init__(self, context: TrainingContext) -> None:
-        from imitation.algorithms.density import DensityAlgorithm, DensityType
-        from imitation.data import types
         from imitation.rewards.reward_wrapper import RewardVecEnvWrapper
 
         super().__init__(context)
         p = self.params
         demos = context.demonstrations
         venv = make_vec_env(lambda: StridedObservation(context.make_env(), demos.subsample), p.n_envs)
-        starts, ends = expert_pairs(demos, context.horizon, p.absorbing)
-        pairs = np.concatenate([ends, starts], axis=-1).astype(np.float32)  # as the env's [s_t, s_t-k]
-        space = context.action_space
-        expert = types.Transitions(
-            obs=pairs,
-            acts=np.zeros((len(pairs), *space.shape), dtype=space.dtype),  # placeholders: the density reads obs
-            infos=np.array([{}] * len(pairs)),
-            next_obs=pairs,
-            dones=np.zeros(len(pairs), dtype=bool),
-        )
-        self.density = DensityAlgorithm(
-            demonstrations=expert,
-            venv=venv,
-            rng=np.random.default_rng(context.seed),
-            density_type=DensityType.STATE_DENSITY,
-            kernel=p.kernel,
-            kernel_bandwidth=p.kernel_bandwidth,
-            standardise_inputs=p.standardise,
-        )
-        self.density.train()
+        self.density = self.pair_density(demos, context.horizon, p, venv, context.seed)
         rewarded = RewardVecEnvWrapper(venv, reward_fn=self.reward)
         hyperparameters = dict(p.hyperparameters)
         if not p.shared_layers:
@@ -85,6 +66,35 @@ class StatePairDensity(Algorithm):
         obs_dim = int(np.prod(context.observation_space.shape))
         params = p.model_copy(update={"hyperparameters": hyperparameters})
         self.model = make_learner(params, rewarded, context.seed, obs_dim, log=context.log)
+
+    @staticmethod
+    def pair_density(demos: Demonstrations, horizon: int, p: DensityParams, venv: VecEnv, seed: int) -> Any:
+        """imitation's DensityAlgorithm fit on the expert's k-step pairs, laid out as the env's [s_t, s_t-k] (with
+        gaifo's absorbing pairs); `venv` (of StridedObservation envs) gives it the spaces."""
+        from imitation.algorithms.density import DensityAlgorithm, DensityType
+        from imitation.data import types
+
+        starts, ends = expert_pairs(demos, horizon, p.absorbing)
+        pairs = np.concatenate([ends, starts], axis=-1).astype(np.float32)  # as the env's [s_t, s_t-k]
+        space = venv.action_space
+        expert = types.Transitions(
+            obs=pairs,
+            acts=np.zeros((len(pairs), *space.shape), dtype=space.dtype),  # placeholders: the density reads obs
+            infos=np.array([{}] * len(pairs)),
+            next_obs=pairs,
+            dones=np.zeros(len(pairs), dtype=bool),
+        )
+        density = DensityAlgorithm(
+            demonstrations=expert,
+            venv=venv,
+            rng=np.random.default_rng(seed),
+            density_type=DensityType.STATE_DENSITY,
+            kernel=p.kernel,
+            kernel_bandwidth=p.kernel_bandwidth,
+            standardise_inputs=p.standardise,
+        )
+        density.train()
+        return density
 
     def reward(self, obs: np.ndarray, acts: np.ndarray, next_obs: np.ndarray, dones: np.ndarray) -> np.ndarray:
         """The log density of each pair a step reached (imitation's density scores the state it is given).

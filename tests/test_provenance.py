@@ -313,9 +313,12 @@ def test_an_accepted_change_covers_a_job_that_imported_code_at_run_time(
     package.mkdir()
     (package / "__init__.py").write_text("")
     (package / "extra.py").write_text("ACTION = 0\n")
-    body = PLUGIN.replace("from stalehelper import ACTION\n", "import importlib\n").replace(
-        "pass  # nothing to learn", "self.action = importlib.import_module('dynpkg.extra').ACTION"
-    ).replace('register("test-stale")', 'register("test-dynamic")').replace("ACTION)", "self.action)")
+    body = (
+        PLUGIN.replace("from stalehelper import ACTION\n", "import importlib\n")
+        .replace("pass  # nothing to learn", "self.action = importlib.import_module('dynpkg.extra').ACTION")
+        .replace('register("test-stale")', 'register("test-dynamic")')
+        .replace("ACTION)", "self.action)")
+    )
     (package / "mod.py").write_text(body)
     monkeypatch.syspath_prepend(str(tmp_path))
     importlib.import_module("dynpkg.mod")

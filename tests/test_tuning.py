@@ -109,7 +109,9 @@ def test_a_suite_asks_for_the_tuned_configuration_and_its_jobs_say_so(
                                      "finished": record.finished, "pruned": record.pruned, "seeds": [3],
                                      "steps_per_job": 300}  # fmt: skip
     path.write_text(SUITE.replace("  nearest-progress:\n", "  nearest-progress:\n    tuned: elsewhere\n"))
-    with pytest.raises(SuiteError, match=r"tuned.yaml:8: algorithms.nearest-progress.tuned: no readable study for mountain-car"):
+    with pytest.raises(
+        SuiteError, match=r"tuned.yaml:8: algorithms.nearest-progress.tuned: no readable study for mountain-car"
+    ):
         load_suite(path)
 
 
