@@ -19,20 +19,21 @@ with a dot reaches into a dict-valued parameter (`hyperparameters.learning_rate`
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from benchmark import registry
+from benchmark import datasets, registry
 from benchmark.provenance import git_state
 from benchmark.search import Dimension, with_sampled
 from benchmark.spec import Job, Suite, parse_suite
 from benchmark.store import Store
 
 TRIALS = 20
-"""Trials per study unless asked otherwise: the budget every method gets (imitation's benchmarks tune with more)."""
+"""Trials per study unless asked otherwise: the budget every method gets, the same for all."""
 SEEDS = 2
 """Tuning seeds per trial."""
 STARTUP_TRIALS = 5
@@ -50,8 +51,6 @@ def search_space(params_class: type) -> dict[str, Dimension]:
 def tuning_seeds(jobs: list[Job], count: int, dataset_root: Path | None = None) -> list[int]:
     """The first `count` seeds past the evaluation seeds of `jobs` (one entry's on one task) that imitate no
     demonstration an evaluation seed imitates (where every seed imitates the same ones, `first`, seeds alone)."""
-    from benchmark import datasets
-
     demos, spec = jobs[0].spec["demonstrations"], jobs[0].spec
     dataset = datasets.load(spec["domain"], dataset_root, spec.get("dataset"), spec.get("expert", "ours"))
     available = dataset.trajectories
@@ -126,7 +125,7 @@ def tune(
     trials: int = TRIALS,
     seeds: int = SEEDS,
     dataset_root: Path | None = None,
-    run: Any = None,
+    run: Callable[[Suite, Path, Job], None] | None = None,
 ) -> Study:
     """Run (or resume) the study of `label` on `domain`'s first task of `suite` until `trials` trials finished.
 
@@ -186,6 +185,9 @@ def tune(
         scores = []
         for step, job in enumerate(one.jobs):
             run(one, trial_results, job)
+            if job.id not in Store(trial_results).done_ids():  # a configuration that fails is a bug to see first
+                study.tell(trial, state=states.FAIL)
+                raise TuningError(f"trial {number}: {job.label} failed; `bench status {trial_results} --traceback`")
             scores.append(final_score(Store(trial_results), job))
             trial.report(sum(scores) / len(scores), step)
             if trial.should_prune():
@@ -212,7 +214,9 @@ def tune(
         best_params=dict(best.params) if best else {},
         commit=git_state().get("commit"),
     )
-    (folder / "best.json").write_text(json.dumps(asdict(record), indent=1) + "\n")
+    written = folder / "best.json.partial"
+    written.write_text(json.dumps(asdict(record), indent=1) + "\n")
+    written.replace(folder / "best.json")  # whole or not at all: a suite reads it with `tuned:`
     return record
 
 

@@ -35,6 +35,8 @@ def fake_scores(monkeypatch: pytest.MonkeyPatch, calls: list[Job]) -> None:
     def run(suite: Suite, folder: Path, job: Job) -> None:
         calls.append(job)
 
+    monkeypatch.setattr(tuning.Store, "done_ids", lambda store: {job.id for job in calls})
+
     return run  # type: ignore[return-value]
 
 
@@ -134,3 +136,11 @@ def test_the_report_says_which_methods_were_tuned_and_on_what_budget() -> None:
         "nearest-progress: tuned on mountain-car n1 k10 of tiny: 6 trials (1 pruned) of up to 2 seeds x 300 steps",
     ]
     assert tuning_lines(records.iloc[1:]) == []  # none tuned: the report says so in one line
+
+
+def test_a_trial_whose_job_fails_stops_the_study_with_where_to_look(tmp_path: Path) -> None:
+    def fails(suite: Suite, folder: Path, job: Job) -> None:
+        pass  # stores nothing, as a failed job stores no rows
+
+    with pytest.raises(tuning.TuningError, match=r"trial 0: mountain-car n1 k10 nearest-progress seed 3 failed"):
+        tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, 2, 1, run=fails)
