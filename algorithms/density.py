@@ -70,7 +70,17 @@ class StatePairDensity(Algorithm):
     @staticmethod
     def pair_density(demos: Demonstrations, horizon: int, p: DensityParams, venv: VecEnv, seed: int) -> Any:
         """imitation's DensityAlgorithm fit on the expert's k-step pairs, laid out as the env's [s_t, s_t-k] (with
-        gaifo's absorbing pairs); `venv` (of StridedObservation envs) gives it the spaces."""
+        gaifo's absorbing pairs).
+
+        Args:
+            demos: the task's demonstrations.
+            horizon: the domain's horizon (the absorbing pairs' share).
+            p: the parameters.
+            venv: StridedObservation envs, which give it the spaces.
+            seed: its generator's seed.
+
+        Returns:
+            The fitted density (called as a reward function)."""
         from imitation.algorithms.density import DensityAlgorithm, DensityType
         from imitation.data import types
 

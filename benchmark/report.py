@@ -397,8 +397,17 @@ def tuning_lines(records: pd.DataFrame) -> list[str]:
 
 
 def versus_references(scores: pd.DataFrame, own_rows: pd.DataFrame, reps: int, seed: int) -> pd.DataFrame:
-    """Per task, each method of the results folder's own against each reference placed beside it (`--with`): task,
-    yours, reference, runs (the fewer of the two), and statistics.against's p and diff with their intervals."""
+    """Per task, each method of the results folder's own against each reference placed beside it (`--with`).
+
+    Args:
+        scores: statistics.run_scores of every row, the references' included.
+        own_rows: the results folder's own rows (which (task, algorithm) pairs are the user's).
+        reps: bootstrap repetitions.
+        seed: bootstrap seed.
+
+    Returns:
+        Columns task, yours, reference, runs (the fewer of the two), and statistics.against's p and diff with their
+        intervals."""
     own = set(zip(own_rows["task"], own_rows["algorithm"], strict=True))
     records = []
     for task, group in scores.groupby("task"):
@@ -412,7 +421,16 @@ def versus_references(scores: pd.DataFrame, own_rows: pd.DataFrame, reps: int, s
 
 
 def pair_cell(point: float, lower: float, upper: float, runs: int) -> str:
-    """A comparison's estimate with its CI, which fewer than MIN_RUNS_INTERVAL runs a side do not give."""
+    """A comparison's estimate with its CI, which fewer than MIN_RUNS_INTERVAL runs a side do not give.
+
+    Args:
+        point: the estimate.
+        lower: its interval's lower end.
+        upper: its upper end.
+        runs: the fewer runs of the two sides.
+
+    Returns:
+        The table cell."""
     return interval(point, lower, upper) if runs >= statistics.MIN_RUNS_INTERVAL else f"{number(point)} (no CI)"
 
 

@@ -75,7 +75,19 @@ def _algorithm(suite: Suite, label: str) -> str:
 def trial_suite(
     suite: Suite, label: str, task_index: int, domain: str, seeds: list[int], sampled: dict, dataset_root: Path | None
 ) -> Suite:
-    """A suite of one task and one entry, the sampled configuration on the tuning seeds."""
+    """A suite of one task and one entry, the sampled configuration on the tuning seeds.
+
+    Args:
+        suite: the suite tuned on.
+        label: its entry.
+        task_index: the task's index in the suite's tasks.
+        domain: the task's domain, where the sampled values go.
+        seeds: the tuning seeds.
+        sampled: the trial's values (dotted keys reach into dict-valued parameters).
+        dataset_root: the datasets folder (None: the shipped one).
+
+    Returns:
+        The validated trial suite."""
     spec = suite.spec.model_dump(mode="json", exclude_defaults=True)
     entry = with_sampled(spec["algorithms"][label], domain, sampled)
     entry.pop("seeds", None)
@@ -141,7 +153,10 @@ def tune(
             serial run, quietly).
 
     Returns:
-        The study's record (also written to best.json)."""
+        The study's record (also written to best.json).
+
+    Raises:
+        TuningError: no such entry or task, no search space, no tuning seeds, or a trial's job failed."""
     import optuna
     from optuna.storages import JournalStorage
     from optuna.storages.journal import JournalFileBackend
