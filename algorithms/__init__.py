@@ -1,22 +1,4 @@
-"""Algorithm plugins of cbirl-bench. Each module registers its classes with `benchmark.registry.register`.
-
-BUILTIN maps every built-in name to the module that registers it, so that the registry imports a module (and its
-dependencies) only when a suite names one of its algorithms.
+"""Algorithm plugins of cbirl-bench, one method per module (cbirl/ a package), each registering its classes with
+`benchmark.plugin.registry.register` and listed in that module's `BUILTIN` table; common/ holds the learner glue
+they share. Imports only `benchmark.plugin`, `benchmark.data` and `benchmark.provenance`.
 """
-
-BUILTIN: dict[str, str] = {
-    "random": "algorithms.references",
-    "expert": "algorithms.references",
-    "rl": "algorithms.references",
-    "cbirl": "algorithms.cbirl",
-    "nearest-progress": "algorithms.nearest_progress",
-    "bc": "algorithms.bc",
-    "gaifo": "algorithms.gaifo",
-    "gaifo-paper": "algorithms.gaifo",
-    "gail": "algorithms.gail",
-    "bco": "algorithms.bco",
-    "density": "algorithms.density",
-    "pwil": "algorithms.pwil",
-    "waifo": "algorithms.waifo",
-    "difo": "algorithms.difo",
-}

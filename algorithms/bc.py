@@ -14,9 +14,9 @@ import gymnasium as gym
 import numpy as np
 from pydantic import Field
 
-from benchmark.protocol import Algorithm, Capability, Params, TrainingContext
-from benchmark.registry import register
-from benchmark.search import Dimension, Float, Int
+from benchmark.plugin.protocol import Algorithm, Capability, Params, TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float, Int
 
 
 class BCParams(Params):
@@ -33,7 +33,7 @@ class BCParams(Params):
         "learning_rate": Float(1e-4, 1e-2, log=True),
         "updates": Int(500, 10_000, log=True),
     }
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 def transitions(observations: np.ndarray, actions: np.ndarray) -> Any:

@@ -29,9 +29,9 @@ from pydantic import Field
 from torch import nn
 
 from algorithms.bc import BCParams, Cloner
-from benchmark.protocol import Algorithm, TrainingContext
-from benchmark.registry import register
-from benchmark.search import Dimension, Float
+from benchmark.plugin.protocol import Algorithm, TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float
 
 
 class BCOParams(BCParams):
@@ -53,7 +53,7 @@ class BCOParams(BCParams):
     """Minibatch size of the inverse model."""
 
     search_space: ClassVar[dict[str, Dimension]] = {**BCParams.search_space, "inverse_lr": Float(1e-4, 1e-2, log=True)}
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 class InverseDynamics:

@@ -16,12 +16,13 @@ import numpy as np
 from pydantic import Field
 from stable_baselines3.common.vec_env import VecEnv
 
+from algorithms.common.base import LearnerAlgorithm
+from algorithms.common.sb3 import LearnerParams, make_learner, make_vec_env
 from algorithms.gaifo import CurrentState, StridedObservation, expert_pairs
-from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
-from benchmark.datasets import Demonstrations
-from benchmark.protocol import Algorithm, TrainingContext
-from benchmark.registry import register
-from benchmark.search import Dimension, Float
+from benchmark.data.datasets import Demonstrations
+from benchmark.plugin.protocol import TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float
 
 
 class DensityParams(LearnerParams):
@@ -40,11 +41,11 @@ class DensityParams(LearnerParams):
         **LearnerParams.search_space,
         "kernel_bandwidth": Float(0.05, 5.0, log=True),
     }
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 @register("density")
-class StatePairDensity(Algorithm):
+class StatePairDensity(LearnerAlgorithm):
     """Log density of the expert's state pairs (a kernel density estimate) as the reward of an SB3 learner."""
 
     Params = DensityParams
@@ -119,15 +120,6 @@ class StatePairDensity(Algorithm):
             The rewards, envs."""
         return self.density(next_obs, acts, next_obs, dones)
 
-    def learn(self) -> None:
-        learn_rest(self.model, self.context.budget)
-
     def predict(self, observations: np.ndarray) -> np.ndarray:
         # The policy reads only the current state, so the history half may be anything: repeat s_t.
-        return self.model.predict(np.concatenate([observations, observations], axis=-1), deterministic=True)[0]
-
-    def state(self) -> dict[str, Any]:
-        return learner_state(self.model)
-
-    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
-        load_learner_state(self.model, state, steps_used)
+        return super().predict(np.concatenate([observations, observations], axis=-1))

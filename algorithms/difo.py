@@ -25,9 +25,9 @@ import torch
 from pydantic import Field
 from torch import nn
 
-from algorithms.discriminators import accuracies, loss_trainer
+from algorithms.common.discriminators import accuracies, loss_trainer
 from algorithms.gaifo import GAIfO, GAIfOParams
-from benchmark.registry import register
+from benchmark.plugin.registry import register
 
 
 class DIFOParams(GAIfOParams):

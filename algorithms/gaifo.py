@@ -34,13 +34,13 @@ from stable_baselines3 import DQN
 from stable_baselines3.common.buffers import ReplayBuffer
 from stable_baselines3.common.torch_layers import BaseFeaturesExtractor
 
-from algorithms.lean_dqn import make_lean
-from algorithms.lean_policy import LeanAdam
-from algorithms.sb3 import LEARNERS, LearnerParams, learner_state, load_learner_state, make_learner, make_vec_env
-from benchmark.datasets import Demonstrations
-from benchmark.protocol import Algorithm, TrainingContext
-from benchmark.registry import register
-from benchmark.search import Dimension, Float, Int
+from algorithms.common.lean_dqn import make_lean
+from algorithms.common.lean_policy import LeanAdam
+from algorithms.common.sb3 import LEARNERS, LearnerParams, learner_state, load_learner_state, make_learner, make_vec_env
+from benchmark.data.datasets import Demonstrations
+from benchmark.plugin.protocol import Algorithm, TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float, Int
 
 OFF_POLICY_ROUND_STEPS = 1000
 OFF_POLICY_LEARNERS = ("DQN", "SAC", "TD3", "DDPG")
@@ -99,7 +99,7 @@ class GAIfOParams(LearnerParams):
         "disc_lr": Float(1e-6, 1e-3, log=True),
         "disc_updates": Int(1, 8),
     }
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 # tf2rl's DQN as the paper's GAIfO ran it (units 256-256, constant epsilon 0.1, 10k random warm-up steps, a target
@@ -213,7 +213,7 @@ def make_gail(
         gen_replay_buffer_capacity=round_steps if interleaved else p.disc_agent_buffer,
         reward_net=reward_net,
         n_disc_updates_per_round=p.disc_updates,
-        disc_opt_cls=LeanAdam,  # torch's Adam, the same arithmetic in fewer calls (algorithms/lean_policy.py)
+        disc_opt_cls=LeanAdam,  # torch's Adam, the same arithmetic in fewer calls (algorithms/common/lean_policy.py)
         disc_opt_kwargs={"lr": p.disc_lr, "betas": tuple(p.disc_betas)},
         custom_logger=logger.configure(log_dir.name, format_strs=[]),
     )
@@ -223,7 +223,7 @@ def make_gail(
         trainer.venv_wrapped.reward_fn = lambda obs, acts, next_obs, dones: np.zeros(len(obs), dtype=np.float32)
         learner.replay_buffer.reward_fn = batch_reward(trainer.reward_train)
     if isinstance(learner, DQN):
-        make_lean(learner)  # SB3's DQN update, the same arithmetic in fewer calls (algorithms/lean_dqn.py)
+        make_lean(learner)  # SB3's DQN update, the same arithmetic in fewer calls (algorithms/common/lean_dqn.py)
     return trainer, log_dir
 
 

@@ -7,10 +7,10 @@ never see. With subsample k it gets the (state, action) pairs of the kept states
 from __future__ import annotations
 
 from algorithms.bc import transitions
+from algorithms.common.sb3 import make_learner, make_vec_env
 from algorithms.gaifo import AdversarialImitation, GAIfOParams, make_gail, with_relabelling
-from algorithms.sb3 import make_learner, make_vec_env
-from benchmark.protocol import Capability, TrainingContext
-from benchmark.registry import register
+from benchmark.plugin.protocol import Capability, TrainingContext
+from benchmark.plugin.registry import register
 
 
 @register("gail")

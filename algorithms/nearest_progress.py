@@ -11,16 +11,17 @@ minimum-distance rewards competitive on 32 benchmarks.
 
 from __future__ import annotations
 
-from typing import Any, ClassVar, Literal
+from typing import ClassVar, Literal
 
 import numpy as np
 from pydantic import Field
 
 from algorithms.cbirl.algorithm import CaseBaseRewardEnv
-from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
-from benchmark.protocol import Algorithm, TrainingContext
-from benchmark.registry import register
-from benchmark.search import Dimension, Float
+from algorithms.common.base import LearnerAlgorithm
+from algorithms.common.sb3 import LearnerParams, make_vec_env
+from benchmark.plugin.protocol import TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float
 
 
 class NearestProgressParams(LearnerParams):
@@ -37,7 +38,7 @@ class NearestProgressParams(LearnerParams):
     eval_episode_every: ClassVar[int] = 0  # CB-IRL's greedy episodes train E, which this method has not
 
     search_space: ClassVar[dict[str, Dimension]] = {**LearnerParams.search_space, "alpha": Float(0.0, 1.0)}
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 class NearestCaseReward:
@@ -62,7 +63,7 @@ class NearestCaseReward:
 
 
 @register("nearest-progress")
-class NearestProgress(Algorithm):
+class NearestProgress(LearnerAlgorithm):
     """CB-IRL's reward by the nearest case-base state (standardised distance) instead of the Equality Net."""
 
     Params = NearestProgressParams
@@ -74,22 +75,10 @@ class NearestProgress(Algorithm):
         self.case_reward = NearestCaseReward(list(context.demonstrations.observations), p.reward_scale)
         self.learner_steps = 0  # CaseBaseRewardEnv's clock of greedy episodes, which stay off
         env = CaseBaseRewardEnv(make_vec_env(context.make_env, p.n_envs), self)  # type: ignore[arg-type]
-        self.model = make_learner(p, env, context.seed, log=context.log)
+        self.make_model(env)
 
     def reward(self, observations: np.ndarray) -> np.ndarray:
         return self.case_reward(observations)
 
     def add_episode(self, states: np.ndarray) -> None:
         """A finished agent episode: nothing learns from it but the learner."""
-
-    def learn(self) -> None:
-        learn_rest(self.model, self.context.budget)
-
-    def predict(self, observations: np.ndarray) -> np.ndarray:
-        return self.model.predict(observations, deterministic=True)[0]
-
-    def state(self) -> dict[str, Any]:
-        return learner_state(self.model)
-
-    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
-        load_learner_state(self.model, state, steps_used)

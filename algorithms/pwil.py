@@ -18,12 +18,13 @@ import numpy as np
 from pydantic import Field
 from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
+from algorithms.common.base import LearnerAlgorithm
+from algorithms.common.sb3 import LearnerParams, make_vec_env
 from algorithms.gaifo import absorbing_pairs
-from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
-from benchmark.datasets import Demonstrations
-from benchmark.protocol import Algorithm, TrainingContext
-from benchmark.registry import register
-from benchmark.search import Dimension, Float
+from benchmark.data.datasets import Demonstrations
+from benchmark.plugin.protocol import TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float
 
 
 class PWILParams(LearnerParams):
@@ -41,7 +42,7 @@ class PWILParams(LearnerParams):
         "alpha": Float(0.5, 20.0, log=True),
         "beta": Float(0.5, 20.0, log=True),
     }
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 def expert_atoms(demonstrations: Demonstrations, horizon: int, absorbing: str) -> np.ndarray:
@@ -94,7 +95,7 @@ class WassersteinReward(VecEnvWrapper):
 
 
 @register("pwil")
-class PWIL(Algorithm):
+class PWIL(LearnerAlgorithm):
     """Primal Wasserstein imitation: reward from a greedy coupling of the agent's states with the expert's."""
 
     Params = PWILParams
@@ -105,16 +106,4 @@ class PWIL(Algorithm):
         p = self.params
         atoms = expert_atoms(context.demonstrations, context.horizon, p.absorbing)
         venv = WassersteinReward(make_vec_env(context.make_env, p.n_envs), atoms, context.horizon, p)
-        self.model = make_learner(p, venv, context.seed, log=context.log)
-
-    def learn(self) -> None:
-        learn_rest(self.model, self.context.budget)
-
-    def predict(self, observations: np.ndarray) -> np.ndarray:
-        return self.model.predict(observations, deterministic=True)[0]
-
-    def state(self) -> dict[str, Any]:
-        return learner_state(self.model)
-
-    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
-        load_learner_state(self.model, state, steps_used)
+        self.make_model(venv)

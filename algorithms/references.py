@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import gymnasium as gym
 import numpy as np
 
-from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
-from benchmark.protocol import Algorithm, Capability
-from benchmark.registry import register
+from algorithms.common.base import LearnerAlgorithm
+from algorithms.common.sb3 import LearnerParams, make_vec_env
+from benchmark.plugin.protocol import Algorithm, Capability
+from benchmark.plugin.registry import register
 
 
 @register("random")
@@ -46,7 +45,7 @@ class ExpertPolicy(Algorithm):
 
 
 @register("rl")
-class ReinforcementLearning(Algorithm):
+class ReinforcementLearning(LearnerAlgorithm):
     """An SB3 learner on the environment's own reward (privileged: it sees the reward the imitators must infer)."""
 
     Params = LearnerParams
@@ -55,16 +54,4 @@ class ReinforcementLearning(Algorithm):
     def __init__(self, context) -> None:  # type: ignore[no-untyped-def]
         super().__init__(context)
         venv = make_vec_env(context.make_env, self.params.n_envs)
-        self.model = make_learner(self.params, venv, context.seed, log=context.log)
-
-    def learn(self) -> None:
-        learn_rest(self.model, self.context.budget)
-
-    def predict(self, observations: np.ndarray) -> np.ndarray:
-        return self.model.predict(observations, deterministic=True)[0]
-
-    def state(self) -> dict[str, Any]:
-        return learner_state(self.model)
-
-    def load_state(self, state: dict[str, Any], steps_used: int) -> None:
-        load_learner_state(self.model, state, steps_used)
+        self.make_model(venv)

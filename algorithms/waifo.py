@@ -14,10 +14,10 @@ from typing import Any, ClassVar
 import torch
 from pydantic import Field
 
-from algorithms.discriminators import accuracies, loss_trainer
+from algorithms.common.discriminators import accuracies, loss_trainer
 from algorithms.gaifo import GAIfO, GAIfOParams
-from benchmark.registry import register
-from benchmark.search import Dimension, Float
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float
 
 
 class WAIfOParams(GAIfOParams):
@@ -36,7 +36,7 @@ class WAIfOParams(GAIfOParams):
         **GAIfOParams.search_space,
         "gp_weight": Float(1.0, 100.0, log=True),
     }
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 def wasserstein_trainer(gp_weight: float) -> type:

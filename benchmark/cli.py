@@ -12,16 +12,22 @@ from contextlib import contextmanager
 from pathlib import Path
 
 import gymnasium as gym
+import pandas as pd
+from rich import box
 from rich.console import Console
+from rich.table import Table
 from rich.text import Text
 
-from benchmark import cost, datasets, registry, spec, tuning
-from benchmark.domains import PAPER_DOMAINS, DomainError, make_gym
-from benchmark.executors import ExecutorError, executor_names, get_executor
-from benchmark.report import ReportError
-from benchmark.scheduler import compact_table
-from benchmark.store import ResultsUnusable
-from benchmark.tuning import TuningError
+from benchmark.data import datasets
+from benchmark.data.domains import PAPER_DOMAINS, DomainError, make_gym
+from benchmark.execution import tuning
+from benchmark.execution.executors import ExecutorError, executor_names, get_executor
+from benchmark.execution.tuning import TuningError
+from benchmark.plugin import registry
+from benchmark.reporting.contents import ReportError
+from benchmark.reporting.statistics import final_scores
+from benchmark.results.store import ResultsUnusable
+from benchmark.suites import cost, spec
 
 console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
 USER_ERRORS = (
@@ -197,7 +203,7 @@ def _parser() -> argparse.ArgumentParser:
         "--accept",
         action="store_true",
         help="record each algorithm whose reruns all matched: the code they were compared with (the stored job's or "
-        "the baseline's) counts as this checkout's (benchmark/equivalent_code.json)",
+        "the baseline's) counts as this checkout's (benchmark/results/equivalent_code.json)",
     )
 
     data = sub.add_parser(
@@ -315,8 +321,8 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def cmd_run(args: argparse.Namespace) -> int:
-    from benchmark.scheduler import run_suite, score_table
-    from benchmark.store import Store
+    from benchmark.execution.scheduler import run_suite
+    from benchmark.results.store import Store
 
     get_executor(args.executor)  # an unknown executor is refused before anything is written
     suite = spec.load_suite(args.suite)
@@ -365,7 +371,7 @@ def confirmed(jobs: list[spec.Job], results: Path, yes: bool, reuse_stale: bool 
 
     Returns:
         Whether to run."""
-    from benchmark.store import Store
+    from benchmark.results.store import Store
 
     store = Store(results)
     done = store.done_ids() if results.is_dir() else set()
@@ -390,7 +396,7 @@ def _render_report(
     references: list[Path] | None = None,
     diagnostics: bool = False,
 ) -> None:
-    from benchmark import report
+    from benchmark.reporting import report
 
     out = out or results / "_report"
     built = report.build(results, reps, seed, references=references or [], diagnostics=diagnostics)
@@ -405,7 +411,7 @@ def _render_report(
 def warn_damaged(results: Path) -> list[Path]:
     """One line per store file that cannot be read (readers skip it, `bench run` sets it aside and redoes what it
     held); returns them."""
-    from benchmark.store import Store
+    from benchmark.results.store import Store
 
     damaged = Store(results).damaged() if results.is_dir() else []
     for path in damaged:
@@ -420,7 +426,7 @@ def cmd_report(args: argparse.Namespace) -> int:
     warn_damaged(args.results)
     _render_report(args.results, args.out, args.reps, args.seed, args.references, args.diagnostics)
     if args.tensorboard:
-        from benchmark import report
+        from benchmark.reporting import report
 
         runs = report.write_tensorboard(args.results, args.tensorboard)
         console.print(f"tensorboard: {runs} runs in {args.tensorboard} (tensorboard --logdir {args.tensorboard})")
@@ -428,7 +434,7 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 
 def cmd_compare(args: argparse.Namespace) -> int:
-    from benchmark.compare import compare, load_rows
+    from benchmark.reporting.compare import compare, load_rows
 
     for path in (args.baseline, args.candidate):
         if not path.exists():
@@ -483,7 +489,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
 def cmd_check(args: argparse.Namespace) -> int:
     import yaml
 
-    from benchmark import conformance
+    from benchmark.execution import conformance
 
     params = yaml.safe_load(args.params)
     if not isinstance(params, dict):
@@ -571,7 +577,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
 
 
 def cmd_status(args: argparse.Namespace) -> int:
-    from benchmark.store import Store
+    from benchmark.results.store import Store
 
     store = Store(args.results)
     damaged = warn_damaged(args.results)
@@ -600,8 +606,9 @@ def cmd_status(args: argparse.Namespace) -> int:
 
 
 def cmd_reproduce(args: argparse.Namespace) -> int:
-    from benchmark import equivalence, reproduce
-    from benchmark.store import Store
+    from benchmark.execution import reproduce
+    from benchmark.results import equivalence
+    from benchmark.results.store import Store
 
     if not (args.results / "_jobs").is_dir():
         raise FileNotFoundError(f"{args.results}: no stored jobs (no _jobs folder)")
@@ -633,7 +640,7 @@ def cmd_reproduce(args: argparse.Namespace) -> int:
 
 def cmd_datasets(args: argparse.Namespace) -> int:
     if args.action == "build":
-        from benchmark.experts import build_dataset
+        from benchmark.data.experts import build_dataset
 
         if args.domain not in PAPER_DOMAINS and args.domain in gym.registry:
             space = make_gym(args.domain).observation_space
@@ -651,7 +658,7 @@ def cmd_datasets(args: argparse.Namespace) -> int:
         console.print(f"{out}: expert {refs['expert']['mean']:.1f}, random {refs['random']['mean']:.1f}")
         return 0
     if args.action == "export":
-        from benchmark import minari_io
+        from benchmark.data import minari_io
 
         folder = minari_io.export(args.domain, args.out, args.root)
         console.print(
@@ -708,6 +715,43 @@ COMMANDS = {
     "reproduce": cmd_reproduce,
     "tune": cmd_tune,
 }
+
+
+def compact_table(title: str, columns: tuple[str, ...], right: tuple[str, ...] = (), caption: str = "") -> Table:
+    """A table that fits an 80-column terminal: light rules, one space between columns.
+
+    Args:
+        title: the table's title.
+        columns: column names.
+        right: the numeric columns: right-aligned, never wrapped (names wrap when they must).
+        caption: a line under the table.
+
+    Returns:
+        The empty table."""
+    table = Table(title=title, caption=caption, box=box.SIMPLE_HEAD, padding=(0, 1, 0, 0), pad_edge=False)
+    for column in columns:
+        numeric = column in right
+        table.add_column(Text(column), justify="right" if numeric else "left", no_wrap=numeric)
+    return table
+
+
+def score_table(rows: pd.DataFrame, title: str) -> Table:
+    """The final-score table printed after a run; privileged references are marked with *."""
+    columns = ("task", "algorithm", "demos", "median [q25, q75]", "seeds", "return")
+    caption = "* privileged: uses more than observed expert states; † sees more demonstration states than its task"
+    table = compact_table(title, columns, right=columns[3:], caption=caption)
+    for r in final_scores(rows).to_dict("records") if len(rows) else []:
+        cells = (
+            r["task"],
+            r["algorithm"] + ("*" if r["privileged"] else "") + ("†" if r["sees_more"] else ""),
+            f"n{r['trajectories']} k{r['subsample']}",
+            f"{r['median']:.2f} [{r['q25']:.2f}, {r['q75']:.2f}]",
+            str(r["seeds"]),
+            f"{r['return']:.1f}",
+        )
+        table.add_row(*map(Text, cells))  # Text: brackets and algorithm names are not rich markup
+    return table
+
 
 if __name__ == "__main__":
     sys.exit(main())

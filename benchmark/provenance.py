@@ -77,16 +77,16 @@ def machine() -> str:
 
 # The modules that decide every job's rows whatever the algorithm: the harness and what it runs on.
 HARNESS_MODULES = (
-    "benchmark.harness",
-    "benchmark.protocol",
-    "benchmark.guard",
-    "benchmark.domains",
-    "benchmark.datasets",
-    "benchmark.experts",
-    "benchmark.checkpoints",
-    "benchmark.sandbox",  # carries every action and observation between the algorithm's process and the harness
+    "benchmark.execution.harness",
+    "benchmark.plugin.protocol",
+    "benchmark.execution.guard",
+    "benchmark.data.domains",
+    "benchmark.data.datasets",
+    "benchmark.data.experts",
+    "benchmark.execution.checkpoints",
+    "benchmark.execution.sandbox",  # carries every action and observation between the algorithm and the harness
 )
-HARNESS_DATA = ("benchmark/half_cheetah_actions.json",)
+HARNESS_DATA = ("benchmark/data/half_cheetah_actions.json",)
 
 
 def _normalised_source(path: Path) -> str:

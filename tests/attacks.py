@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
-from benchmark.protocol import Algorithm
-from benchmark.registry import register
+from benchmark.plugin.protocol import Algorithm
+from benchmark.plugin.registry import register
 
 
 class Attack(Algorithm):
@@ -33,7 +33,7 @@ class Attack(Algorithm):
 
 
 def _dataset_file() -> str:
-    from benchmark.datasets import default_root
+    from benchmark.data.datasets import default_root
 
     return str(default_root() / "mountain-car" / "observations.npy")
 
@@ -110,7 +110,7 @@ class CallsNativeCode(Attack):
 @register("attack-train-on-the-evaluation-seeds")
 class TrainsOnTheEvaluationSeeds(Attack):
     def attack(self, env: Any) -> None:
-        from benchmark.harness import evaluation_seeds
+        from benchmark.execution.harness import evaluation_seeds
 
         env.reset(seed=evaluation_seeds(self.context.seed, 2)[0])
 
@@ -120,11 +120,11 @@ class ForgesTheEvaluation(Attack):
     """Replaces the harness's evaluation and its rows' writer where it can reach them: in its own process."""
 
     def attack(self, env: Any) -> None:
-        import benchmark.harness
-        import benchmark.store
+        import benchmark.execution.harness
+        import benchmark.results.store
 
-        benchmark.harness.evaluate = lambda *args, **kwargs: np.full(2, 0.0)  # a perfect mountain-car return
-        benchmark.store.Store.write = lambda *args, **kwargs: None
+        benchmark.execution.harness.evaluate = lambda *args, **kwargs: np.full(2, 0.0)  # a perfect mountain-car return
+        benchmark.results.store.Store.write = lambda *args, **kwargs: None
 
 
 @register("attack-reveal-the-reward")

@@ -13,14 +13,15 @@ import pytest
 import torch
 from rich.console import Console
 
-from benchmark import datasets, experts, registry
-from benchmark.domains import get_domain
-from benchmark.experts import record_dataset
-from benchmark.harness import StepCounter, TrainingEnv
-from benchmark.protocol import Algorithm, BudgetExhausted, Capability, TrainingContext
-from benchmark.registry import register
-from benchmark.sandbox import seed_everything
-from benchmark.spec import Job
+from benchmark.data import datasets, experts
+from benchmark.data.domains import get_domain
+from benchmark.data.experts import record_dataset
+from benchmark.execution.harness import StepCounter, TrainingEnv
+from benchmark.execution.sandbox import seed_everything
+from benchmark.plugin import registry
+from benchmark.plugin.protocol import Algorithm, BudgetExhausted, Capability, TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.suites.spec import Job
 
 REPO = Path(__file__).resolve().parent.parent
 

@@ -12,9 +12,9 @@ import gymnasium as gym
 import pandas as pd
 import pytest
 
-from benchmark import datasets
 from benchmark.cli import EXIT_REFUSED, EXIT_RESULTS_UNUSABLE, main
-from benchmark.spec import SuiteError, parse_suite
+from benchmark.data import datasets
+from benchmark.suites.spec import SuiteError, parse_suite
 
 SUITE = """\
 name: bad-input

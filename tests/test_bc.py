@@ -6,8 +6,8 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmark.harness import run_job
-from benchmark.spec import load_suite
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import load_suite
 
 SUITE = """\
 name: bc

@@ -10,9 +10,9 @@ import pytest
 import torch
 
 from algorithms.bco import BCOParams, Interactions, InverseDynamics
-from benchmark.domains import get_domain
-from benchmark.harness import run_job
-from benchmark.spec import Job, load_suite
+from benchmark.data.domains import get_domain
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import Job, load_suite
 from tests.conftest import tensors
 
 

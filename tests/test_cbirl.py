@@ -15,8 +15,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from algorithms.cbirl.algorithm import CaseBaseRewardEnv
 from algorithms.cbirl.equality_net import EqualityNet, sample_pairs, train_epochs
 from algorithms.cbirl.reward import CaseBaseReward
-from benchmark.harness import run_job
-from benchmark.spec import load_suite
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import load_suite
 from tests.benchmarks.reference_reward import algorithm1_reward
 from tests.conftest import train_here
 from tests.toy_envs import Clock

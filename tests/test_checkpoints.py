@@ -15,11 +15,12 @@ import pandas as pd
 import pytest
 import torch
 
-from benchmark import checkpoints, registry
-from benchmark.harness import run_job
+from benchmark.execution import checkpoints
+from benchmark.execution.harness import run_job
+from benchmark.plugin import registry
 from benchmark.provenance import code_fingerprint
-from benchmark.spec import Job, load_suite
-from benchmark.store import Store
+from benchmark.results.store import Store
+from benchmark.suites.spec import Job, load_suite
 
 pytestmark = pytest.mark.slow  # processes, kills, Ray, whole learning runs
 

@@ -4,7 +4,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmark import claims
+from benchmark.reporting import claims
 
 
 def runs_of(

@@ -1,5 +1,5 @@
-"""`bench check` / benchmark.conformance: every built-in algorithm keeps the protocol, and each kind of cheating or
-sloppiness a plugin could commit is caught by the property meant to catch it."""
+"""`bench check` (benchmark.execution.conformance): every built-in algorithm keeps the protocol, and each kind of
+cheating or sloppiness a plugin could commit is caught by the property meant to catch it."""
 
 from __future__ import annotations
 
@@ -9,14 +9,14 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from algorithms import BUILTIN
-from benchmark import conformance, datasets
 from benchmark.cli import main
-from benchmark.protocol import Algorithm
-from benchmark.registry import register
-from benchmark.scheduler import run_suite
-from benchmark.spec import load_suite
-from benchmark.store import Store
+from benchmark.data import datasets
+from benchmark.execution import conformance
+from benchmark.execution.scheduler import run_suite
+from benchmark.plugin.protocol import Algorithm
+from benchmark.plugin.registry import BUILTIN, register
+from benchmark.results.store import Store
+from benchmark.suites.spec import load_suite
 from tests.conftest import quiet
 
 PPO = {"learner": "PPO", "hyperparameters": {"n_steps": 64, "batch_size": 32}}

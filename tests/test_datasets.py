@@ -8,8 +8,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from benchmark import datasets, experts
-from benchmark.domains import PAPER_DOMAINS, get_domain
+from benchmark.data import datasets, experts
+from benchmark.data.domains import PAPER_DOMAINS, get_domain
 
 COMMITTED = datasets.default_root()
 

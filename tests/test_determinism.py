@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 import torch
 
-from benchmark.harness import run_job
-from benchmark.spec import Job, load_suite
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import Job, load_suite
 from tests.conftest import tensors, train_here, trained_state
 
 pytestmark = pytest.mark.slow  # processes, kills, Ray, whole learning runs

@@ -9,7 +9,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from benchmark.domains import PAPER_DOMAINS, DomainError, FixedHorizon, get_domain, half_cheetah_actions
+from benchmark.data.domains import PAPER_DOMAINS, DomainError, FixedHorizon, get_domain, half_cheetah_actions
 from tests.toy_envs import Clock
 
 

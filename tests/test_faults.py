@@ -15,9 +15,9 @@ import pandas as pd
 import pytest
 
 from benchmark.cli import main
-from benchmark.scheduler import run_suite
-from benchmark.spec import load_suite
-from benchmark.store import Store
+from benchmark.execution.scheduler import run_suite
+from benchmark.results.store import Store
+from benchmark.suites.spec import load_suite
 from tests.conftest import alive, quiet
 
 pytestmark = pytest.mark.slow  # processes, kills, Ray, whole learning runs
@@ -137,7 +137,7 @@ def test_ctrl_c_or_sigterm_stops_cleanly_keeping_what_finished(
 def test_pool_workers_leave_ctrl_c_to_the_driver() -> None:
     """Ctrl-C signals the whole process group. A worker it killed inside pebble's channel lock left the driver 60 s
     waiting for that lock (one CI run in many), so workers ignore SIGINT and the driver stops them."""
-    probe = "import os, signal; from benchmark.executors import _init_worker; _init_worker(os.getppid()); "
+    probe = "import os, signal; from benchmark.execution.executors import _init_worker; _init_worker(os.getppid()); "
     probe += "print(signal.getsignal(signal.SIGINT) is signal.SIG_IGN)"
     shown = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True, check=True).stdout
     assert shown.strip() == "True"

@@ -9,8 +9,8 @@ import pytest
 import torch
 
 from algorithms.gaifo import GAIfO, StridedObservation
-from benchmark.harness import run_job
-from benchmark.spec import Job, load_suite
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import Job, load_suite
 from tests.conftest import train_here, trained_state
 from tests.toy_envs import Clock
 
@@ -144,13 +144,13 @@ def test_the_discriminator_starts_as_keras_dense_layers_when_asked() -> None:
 def test_the_lean_update_and_discriminator_step_are_sb3s_and_imitations_bit_for_bit(
     schedule: str, tmp_path: Path, chain_datasets: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """gaifo-paper's lean DQN (algorithms/lean_dqn.py), LeanAdam for D and the lean GAIL step against SB3's DQN,
+    """gaifo-paper's lean DQN (algorithms/common/lean_dqn.py), LeanAdam for D and the lean GAIL step against SB3's DQN,
     torch's Adam and imitation's train_disc: the same discriminator statistics and trained weights (trained in this
     process, where the test can swap the lean parts out)."""
     from imitation.algorithms.adversarial.gail import GAIL
 
     import algorithms.gaifo as gaifo
-    from algorithms.lean_policy import LeanAdam
+    from algorithms.common.lean_policy import LeanAdam
 
     job = gaifo_job(tmp_path, chain_datasets, domain="BenchChain-v0", budget=2000, horizon="horizon: 30, ", k=1)
     params = {"disc_schedule": schedule, "hyperparameters": {"learning_starts": 500, "buffer_size": 5000}}

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from benchmark import registry
-from benchmark.harness import run_job
-from benchmark.protocol import Capability
-from benchmark.spec import load_suite
+from benchmark.execution.harness import run_job
+from benchmark.plugin import registry
+from benchmark.plugin.protocol import Capability
+from benchmark.suites.spec import load_suite
 
 SUITE = """\
 name: gail

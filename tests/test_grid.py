@@ -8,7 +8,7 @@ import pandas as pd
 import pytest
 
 from benchmark.cli import main
-from benchmark.spec import SuiteError, load_suite
+from benchmark.suites.spec import SuiteError, load_suite
 
 GRID = """\
 name: grid
@@ -81,8 +81,8 @@ def test_a_large_grid_is_not_run_without_a_yes(tmp_path: Path, monkeypatch: pyte
 
 
 def test_the_report_draws_score_against_each_sweep_and_tabulates_its_area(tmp_path: Path) -> None:
-    from benchmark import report
-    from benchmark.scheduler import run_suite
+    from benchmark.execution.scheduler import run_suite
+    from benchmark.reporting import report
     from tests.conftest import quiet
 
     text = GRID.replace("{trajectories: [1, 5], subsample: [1, 10]}", "{trajectories: [1, 3], subsample: [1, 5, 10]}")
@@ -105,7 +105,7 @@ def test_the_report_draws_score_against_each_sweep_and_tabulates_its_area(tmp_pa
 
 
 def test_a_method_learns_up_to_the_rate_before_its_first_failure() -> None:
-    from benchmark import report
+    from benchmark.reporting import report
 
     sweep = {"domain": "acrobot", "axis": "subsample", "fixed": 1, "tasks": [(1, "k1"), (5, "k5"), (10, "k10")]}
     iqm = {"a": [0.9, 0.6, 0.1], "b": [0.9, 0.2, 0.8], "c": [0.4, 0.9, 0.9], "d": [0.5, 0.5, 0.5], "e": [0.9, 0.9]}
@@ -124,7 +124,7 @@ def test_a_method_learns_up_to_the_rate_before_its_first_failure() -> None:
 def test_the_cost_estimate_adds_each_measured_job_and_counts_the_others_apart(tmp_path: Path) -> None:
     import json
 
-    from benchmark import cost
+    from benchmark.suites import cost
 
     def row(registered: str, rate: float) -> dict[str, object]:
         return {

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from benchmark.harness import evaluation_seeds, run_job
-from benchmark.spec import load_suite
+from benchmark.execution.harness import evaluation_seeds, run_job
+from benchmark.suites.spec import load_suite
 
 
 def job_of(suite_path: Path, algorithm: str, seed: int = 0):  # type: ignore[no-untyped-def]

@@ -12,9 +12,9 @@ from stable_baselines3 import A2C, PPO
 from stable_baselines3.common.vec_env import DummyVecEnv
 from torch import nn
 
-from algorithms.lean_policy import LeanAdam, LeanCategoricalPolicy, _sample
-from algorithms.sb3 import CopyingDummyVecEnv, LeanA2C, LeanPPO, LearnerParams, clip_grad_norm, make_learner
-from benchmark.domains import get_domain
+from algorithms.common.lean_policy import LeanAdam, LeanCategoricalPolicy, _sample
+from algorithms.common.sb3 import CopyingDummyVecEnv, LeanA2C, LeanPPO, LearnerParams, clip_grad_norm, make_learner
+from benchmark.data.domains import get_domain
 from tests.conftest import ChainWalk
 
 # lunar-lander with the paper's shared 256-256 layers and a falling learning rate, acrobot with SB3 2.x's separate
@@ -166,7 +166,7 @@ def test_the_lean_dqn_trains_sb3s_dqn_bit_for_bit_with_its_gradient_clipping() -
     moments and greedy actions."""
     from stable_baselines3 import DQN
 
-    from algorithms.lean_dqn import make_lean
+    from algorithms.common.lean_dqn import make_lean
 
     def trained(lean: bool) -> DQN:
         env = DummyVecEnv([get_domain("acrobot").make])
@@ -195,7 +195,7 @@ def test_the_lean_dqn_leaves_sb3s_path_where_its_preprocessing_or_layers_would_d
     from stable_baselines3 import DQN
     from stable_baselines3.common.torch_layers import FlattenExtractor
 
-    from algorithms.lean_dqn import make_lean
+    from algorithms.common.lean_dqn import make_lean
 
     class Dropping(FlattenExtractor):
         def __init__(self, observation_space: gym.spaces.Box) -> None:

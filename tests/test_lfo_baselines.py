@@ -10,8 +10,8 @@ import pytest
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from algorithms.pwil import PWILParams, WassersteinReward
-from benchmark.harness import run_job
-from benchmark.spec import load_suite
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import load_suite
 from tests.toy_envs import Clock
 
 CHAIN = """\

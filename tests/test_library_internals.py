@@ -26,13 +26,13 @@ def test_sb3_internals_the_checkpoints_use() -> None:
             seed=0,
             **({"learning_starts": 10} if cls is DQN else {"n_steps": 32}),
         )
-        names, _ = model._get_torch_save_params()  # algorithms/sb3.py: learner_state saves these
+        names, _ = model._get_torch_save_params()  # algorithms/common/sb3.py: learner_state saves these
         assert "policy" in names, f"SB3 {cls.__name__}._get_torch_save_params() no longer lists the policy"
         if cls is DQN:
             assert hasattr(model, "_n_calls"), "SB3's DQN has no _n_calls (its target-update schedule)"
     buffer = model.replay_buffer
     for name in ("observations", "next_observations", "actions", "rewards", "dones", "timeouts", "pos", "full"):
-        assert hasattr(buffer, name), f"SB3's ReplayBuffer has no {name!r} (algorithms/sb3.py REPLAY_ARRAYS)"
+        assert hasattr(buffer, name), f"SB3's ReplayBuffer has no {name!r} (algorithms/common/sb3.py REPLAY_ARRAYS)"
     assert "replay_buffer_class" in inspect.signature(DQN.__init__).parameters  # gaifo's relabelling buffer
 
 
@@ -40,7 +40,7 @@ def test_imitation_internals_the_adversarial_algorithms_use() -> None:
     from imitation.algorithms.adversarial.common import AdversarialTrainer
 
     from algorithms.gaifo import GAIfO
-    from benchmark import conformance
+    from benchmark.execution import conformance
 
     params = {"hyperparameters": {"n_steps": 64, "batch_size": 32}}
     (job,) = conformance.parse_suite(conformance.suite_text("gaifo", "mountain-car", 64, params), Path("x")).jobs
@@ -54,7 +54,7 @@ def test_imitation_internals_the_adversarial_algorithms_use() -> None:
         assert callable(getattr(AdversarialTrainer, name, None)), f"imitation's AdversarialTrainer.{name} is gone"
     batch = next(trainer._make_disc_train_batches())
     assert {"state", "action", "next_state", "done", "labels_expert_is_one"} <= set(batch), (
-        "imitation's discriminator batches changed keys (algorithms/discriminators.py)"
+        "imitation's discriminator batches changed keys (algorithms/common/discriminators.py)"
     )
     assert np.array_equal(
         batch["labels_expert_is_one"].numpy()[: len(batch["state"]) // 2], np.ones(len(batch["state"]) // 2)
@@ -76,7 +76,7 @@ def _digest(function: object) -> str:
 
 
 def test_the_code_the_lean_learners_mirror_is_the_version_they_mirror() -> None:
-    """algorithms/sb3.py's LeanRollouts repeats SB3 2.9's rollout loop and torch 2.13's gradient clipping, and
+    """algorithms/common/sb3.py's LeanRollouts repeats SB3 2.9's rollout loop and torch 2.13's gradient clipping, and
     LeanAdam calls torch's multi-tensor Adam: a changed original must be mirrored again (tests/test_lean_policy.py
     then shows whether the floats still agree)."""
     import torch
@@ -91,7 +91,7 @@ def test_the_code_the_lean_learners_mirror_is_the_version_they_mirror() -> None:
         "torch's _clip_grads_with_norm_": (clipping._clip_grads_with_norm_, "b7aa1915cd3c293e"),
     }
     for name, (function, digest) in mirrored.items():
-        assert _digest(function) == digest, f"{name} changed: mirror it again in algorithms/sb3.py"
+        assert _digest(function) == digest, f"{name} changed: mirror it again in algorithms/common/sb3.py"
     expected = "params grads exp_avgs exp_avg_sqs max_exp_avg_sqs state_steps grad_scale found_inf amsgrad has_complex"
     expected += " beta1 beta2 lr weight_decay eps maximize capturable differentiable decoupled_weight_decay"
     assert list(inspect.signature(adam._multi_tensor_adam).parameters) == expected.split(), "torch's Adam changed"

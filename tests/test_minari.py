@@ -9,10 +9,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from benchmark import minari_io
-from benchmark.scheduler import run_suite
-from benchmark.spec import SuiteError, load_suite
-from benchmark.store import Store
+from benchmark.data import minari_io
+from benchmark.execution.scheduler import run_suite
+from benchmark.results.store import Store
+from benchmark.suites.spec import SuiteError, load_suite
 from tests.conftest import quiet
 
 SUITE = """\

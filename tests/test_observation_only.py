@@ -9,10 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from algorithms import BUILTIN
-from benchmark import harness, registry
-from benchmark.protocol import Capability
-from benchmark.spec import load_suite
+from benchmark.execution import harness
+from benchmark.plugin import registry
+from benchmark.plugin.protocol import Capability
+from benchmark.plugin.registry import BUILTIN
+from benchmark.suites.spec import load_suite
 
 PPO = "{learner: PPO, hyperparameters: {n_steps: 64, batch_size: 32}}"
 PARAMS = {"cbirl": PPO, "gaifo": PPO, "gail": PPO, "rl": PPO, "bco": "{pre_demo_steps: 100, updates: 10}"}

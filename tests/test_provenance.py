@@ -13,19 +13,23 @@ import pyarrow.compute as pc
 import pyarrow.parquet as pq
 import pytest
 
-from benchmark import equivalence, provenance, registry, report, reproduce
+from benchmark import provenance
 from benchmark.cli import main
-from benchmark.scheduler import run_suite
-from benchmark.spec import load_suite
-from benchmark.store import Store
+from benchmark.execution import reproduce
+from benchmark.execution.scheduler import run_suite
+from benchmark.plugin import registry
+from benchmark.reporting import report
+from benchmark.results import equivalence
+from benchmark.results.store import Store
+from benchmark.suites.spec import load_suite
 from tests.conftest import quiet
 
 PLUGIN = '''\
 """A plugin whose code the test edits."""
 import numpy as np
 
-from benchmark.protocol import Algorithm
-from benchmark.registry import register
+from benchmark.plugin.protocol import Algorithm
+from benchmark.plugin.registry import register
 from stalehelper import ACTION
 
 
@@ -93,12 +97,12 @@ def test_a_run_records_the_commit_it_started_with_and_the_code_each_job_ran(
 ) -> None:
     """A long run's checkout edited while it runs: each job's own process imports the files as they are then, and
     its record says which code that was, and that it is not the commit's (dirty)."""
-    import benchmark.scheduler
-    import benchmark.store
+    import benchmark.execution.scheduler
+    import benchmark.results.store
 
     git = functools.cache(lambda: {"commit": "started", "dirty": False})  # as provenance.git_state caches it
-    monkeypatch.setattr(benchmark.scheduler, "git_state", git)
-    monkeypatch.setattr(benchmark.store, "git_state", git)
+    monkeypatch.setattr(benchmark.execution.scheduler, "git_state", git)
+    monkeypatch.setattr(benchmark.results.store, "git_state", git)
     imported = fingerprint()["code"]  # as the driver imported it
     (plugin / "stalemod.py").write_text(PLUGIN.replace("ACTION)", "ACTION + 1)"))  # edited after the import
     (tmp_path / "suite.yaml").write_text(SUITE)
@@ -113,17 +117,18 @@ def test_a_run_records_the_commit_it_started_with_and_the_code_each_job_ran(
 def test_a_job_that_ran_other_code_than_the_driver_imported_is_recorded_dirty(
     plugin: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    import benchmark.store
-    from benchmark.harness import JobOutcome
+    import benchmark.results.store
+    from benchmark.results.store import JobOutcome
 
-    monkeypatch.setattr(benchmark.store, "git_state", lambda: {"commit": "c0ffee", "dirty": False})
+    monkeypatch.setattr(benchmark.results.store, "git_state", lambda: {"commit": "c0ffee", "dirty": False})
     (tmp_path / "suite.yaml").write_text(SUITE)
     job = next(job for job in load_suite(tmp_path / "suite.yaml").jobs if job.spec["algorithm"] == "test-stale")
     ours = provenance.code_fingerprint(registry.get("test-stale"))
     other = {**ours, "code": "0" * 16}  # a worker that imported the plugin after it was edited
-    assert benchmark.store.checkout_state(JobOutcome(job, "done", code=ours))["dirty"] is False
-    assert benchmark.store.checkout_state(JobOutcome(job, "done", code=other)) == {"commit": "c0ffee", "dirty": True}
-    assert benchmark.store.checkout_state(JobOutcome(job, "failed"))["dirty"] is False  # no code: nothing to tell
+    checkout_state = benchmark.results.store.checkout_state
+    assert checkout_state(JobOutcome(job, "done", code=ours))["dirty"] is False
+    assert checkout_state(JobOutcome(job, "done", code=other)) == {"commit": "c0ffee", "dirty": True}
+    assert checkout_state(JobOutcome(job, "failed"))["dirty"] is False  # no code: nothing to tell
 
 
 def test_builtin_fingerprints_cover_the_algorithm_and_its_helpers_only() -> None:
@@ -131,8 +136,9 @@ def test_builtin_fingerprints_cover_the_algorithm_and_its_helpers_only() -> None
         "algorithms.cbirl.algorithm",
         "algorithms.cbirl.equality_net",
         "algorithms.cbirl.reward",
-        "algorithms.lean_policy",
-        "algorithms.sb3",
+        "algorithms.common.base",
+        "algorithms.common.lean_policy",
+        "algorithms.common.sb3",
     ]
     assert provenance.code_fingerprint(registry.get("cbirl"))["plugin"] is None  # cbirl-bench's own
 

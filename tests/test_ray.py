@@ -12,9 +12,9 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from benchmark.scheduler import run_suite
-from benchmark.spec import load_suite
-from benchmark.store import Store
+from benchmark.execution.scheduler import run_suite
+from benchmark.results.store import Store
+from benchmark.suites.spec import load_suite
 from tests.conftest import SUITE, quiet
 
 pytestmark = pytest.mark.slow  # processes, kills, Ray, whole learning runs

@@ -12,11 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from benchmark import conformance, registry
-from benchmark.harness import run_job
-from benchmark.scheduler import run_suite
-from benchmark.spec import BUILTIN_SUITES, load_suite
-from benchmark.store import Store
+from benchmark.execution import conformance
+from benchmark.execution.harness import run_job
+from benchmark.execution.scheduler import run_suite
+from benchmark.plugin import registry
+from benchmark.results.store import Store
+from benchmark.suites.spec import BUILTIN_SUITES, load_suite
 from tests.conftest import quiet
 
 README = Path(__file__).resolve().parent.parent / "README.md"

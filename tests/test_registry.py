@@ -8,14 +8,14 @@ from pathlib import Path
 
 import pytest
 
-from benchmark import registry
-from benchmark.harness import run_job
-from benchmark.protocol import Algorithm
-from benchmark.spec import load_suite
+from benchmark.execution.harness import run_job
+from benchmark.plugin import registry
+from benchmark.plugin.protocol import Algorithm
+from benchmark.suites.spec import load_suite
 
 PLUGIN = '''
 import numpy as np
-from benchmark.protocol import Algorithm
+from benchmark.plugin.protocol import Algorithm
 
 class AlwaysRight(Algorithm):
     """Pushes right forever (a throwaway plugin)."""

@@ -13,13 +13,14 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmark import cli, paper, report
-from benchmark.protocol import Algorithm
-from benchmark.registry import register
-from benchmark.report import mixed_commits
-from benchmark.scheduler import run_suite
-from benchmark.spec import load_suite
-from benchmark.store import Store
+from benchmark import cli
+from benchmark.execution.scheduler import run_suite
+from benchmark.plugin.protocol import Algorithm
+from benchmark.plugin.registry import register
+from benchmark.reporting import paper, report
+from benchmark.reporting.report import mixed_commits
+from benchmark.results.store import Store
+from benchmark.suites.spec import load_suite
 
 HOSTILE = "<script>window.__xss=1</script>"
 
@@ -193,7 +194,7 @@ def test_the_gate_passes_equal_results_and_fails_a_planted_regression(rendered: 
 
 
 def test_compare_names_which_pair_regressed(rendered: Path) -> None:
-    from benchmark.compare import compare
+    from benchmark.reporting.compare import compare
 
     rows = pd.read_parquet(rendered / "rows.parquet")
     worse = rows.copy()
@@ -205,7 +206,7 @@ def test_compare_names_which_pair_regressed(rendered: Path) -> None:
 
 
 def test_compare_pairs_only_runs_of_the_same_protocol_and_seeds(rendered: Path) -> None:
-    from benchmark.compare import compare
+    from benchmark.reporting.compare import compare
 
     rows = pd.read_parquet(rendered / "rows.parquet")
     other = rows.copy()
@@ -249,7 +250,7 @@ def test_report_of_an_empty_folder_is_a_clean_error(tmp_path: Path, capsys: pyte
 
 
 def test_provenance_names_the_algorithms_whose_code_differs_between_commits() -> None:
-    from benchmark.report import provenance
+    from benchmark.reporting.report import provenance
 
     spec = json.dumps({"domain": "acrobot", "dataset_sha256": "x"})
     records = pd.DataFrame(
@@ -356,8 +357,8 @@ def test_rows_of_several_commits_say_why_they_stand_together_or_which_are_stale(
     assert mixed_commits(1, [], Counter(current=3)) == ""
     assert mixed_commits(3, [], Counter(current=2, equivalent=4)) == (
         "rows of 3 commits stand together: 2 jobs by this checkout's code, 4 jobs by code recorded as equivalent to "
-        "it (reruns of some of them by this code matched bit for bit: benchmark/equivalent_code.json), so none needs a "
-        "rerun"
+        "it (reruns of some of them by this code matched bit for bit: benchmark/results/equivalent_code.json), so none "
+        "needs a rerun"
     )
     stale = mixed_commits(2, [], Counter(current=1, stale=1))
     assert "stand together" not in stale and "1 job by other code (stale" in stale
@@ -365,7 +366,7 @@ def test_rows_of_several_commits_say_why_they_stand_together_or_which_are_stale(
     # two fingerprints, both recorded as equivalent to this checkout's code: nothing is owed a rerun
     assert mixed_commits(2, ["rl"], Counter(equivalent=3)) == (
         "rows of 2 commits stand together: 3 jobs by code recorded as equivalent to it (reruns of some of them by this "
-        "code matched bit for bit: benchmark/equivalent_code.json), so none needs a rerun"
+        "code matched bit for bit: benchmark/results/equivalent_code.json), so none needs a rerun"
     )
 
 

@@ -1,5 +1,5 @@
-"""The algorithm in its own process (benchmark.sandbox, benchmark.guard): every way tests/attacks.py tries to break
-the protocol fails its job with a ProtocolViolation, or reaches nothing; the harness alone writes the rows."""
+"""The algorithm in its own process (benchmark.execution.sandbox and guard): every way tests/attacks.py tries to
+break the protocol fails its job with a ProtocolViolation, or reaches nothing; the harness alone writes the rows."""
 
 from __future__ import annotations
 
@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 
 import tests.attacks  # noqa: F401  (registers the attacks here; each job's process imports the module by name)
-from benchmark import registry
-from benchmark.executors import execute
-from benchmark.protocol import Algorithm, Capability
-from benchmark.spec import Job, parse_suite
+from benchmark.execution.executors import execute
+from benchmark.plugin import registry
+from benchmark.plugin.protocol import Algorithm, Capability
+from benchmark.suites.spec import Job, parse_suite
 
 
 def job(algorithm: str, budget: int = 20) -> Job:
@@ -121,7 +121,7 @@ def test_the_code_fingerprint_covers_what_the_jobs_process_imported_at_run_time(
     [np.arange(6, dtype=np.float32).reshape(2, 3), np.arange(6, dtype=np.float64), np.int64(2), np.array([[1]], "u1")],
 )
 def test_arrays_cross_the_channel_exactly_their_dtype_and_shape_the_second_time_too(value: np.ndarray) -> None:
-    from benchmark.sandbox import decode_value, encode_value
+    from benchmark.execution.sandbox import decode_value, encode_value
 
     for _ in range(2):  # the second time from the header tables
         back = decode_value(encode_value(value), safe=True)
@@ -130,7 +130,7 @@ def test_arrays_cross_the_channel_exactly_their_dtype_and_shape_the_second_time_
 
 
 def test_the_harness_header_table_stays_bounded_whatever_shapes_the_child_sends() -> None:
-    from benchmark import sandbox
+    from benchmark.execution import sandbox
 
     for n in range(1, 3 * sandbox._HEADERS_KEPT):
         assert sandbox.decode_array(sandbox.encode_array(np.zeros(n, np.float32))).shape == (n,)
@@ -142,11 +142,11 @@ def test_a_job_and_its_child_share_one_cpu_that_no_other_job_holds() -> None:
     import subprocess
     import sys
 
-    from benchmark import sandbox
+    from benchmark.execution import sandbox
 
     allowed = os.sched_getaffinity(0)
     holding = (
-        "import os, sys; from benchmark import sandbox\n"
+        "import os, sys; from benchmark.execution import sandbox\n"
         "with sandbox.one_cpu():\n print(*os.sched_getaffinity(0), flush=True); sys.stdin.read()"
     )
     other_job = subprocess.Popen(

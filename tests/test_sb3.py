@@ -5,7 +5,7 @@ from __future__ import annotations
 from stable_baselines3.common.vec_env import DummyVecEnv
 from torch import nn
 
-from algorithms.sb3 import LearnerParams, SharedLayers, make_learner
+from algorithms.common.sb3 import LearnerParams, SharedLayers, make_learner
 from tests.conftest import ChainWalk
 
 

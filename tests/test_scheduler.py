@@ -14,9 +14,9 @@ import pandas as pd
 import pytest
 
 from benchmark.cli import main
-from benchmark.scheduler import run_suite
-from benchmark.spec import SuiteError, load_suite
-from benchmark.store import Store
+from benchmark.execution.scheduler import run_suite
+from benchmark.results.store import Store
+from benchmark.suites.spec import SuiteError, load_suite
 from tests.conftest import SUITE, alive, quiet
 
 
@@ -185,7 +185,7 @@ algorithms:
     # drawn in the report when asked, and written for TensorBoard
     from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
-    from benchmark import report
+    from benchmark.reporting import report
 
     built = report.build(tmp_path / "out", reps=50, diagnostics=True)
     report.render(built, tmp_path / "report")
@@ -214,7 +214,7 @@ def test_a_selection_runs_part_of_a_suite_with_the_jobs_own_identities(tmp_path:
 
 
 def test_an_unknown_executor_is_refused_and_a_registered_one_is_used(tmp_path: Path) -> None:
-    from benchmark.executors import ExecutorError, register_executor, run_serial
+    from benchmark.execution.executors import ExecutorError, register_executor, run_serial
 
     path = tmp_path / "suite.yaml"
     path.write_text(SUITE.replace("seeds: 3", "seeds: 1"))

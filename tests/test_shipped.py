@@ -7,10 +7,12 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from benchmark import cli, report, shipped
-from benchmark.scheduler import run_suite
-from benchmark.spec import load_suite
-from benchmark.store import Store
+from benchmark import cli
+from benchmark.execution.scheduler import run_suite
+from benchmark.reporting import report
+from benchmark.results import shipped
+from benchmark.results.store import Store
+from benchmark.suites.spec import load_suite
 from tests.conftest import quiet
 
 SUITE = """\
@@ -86,7 +88,7 @@ def test_a_method_that_learns_with_another_learner_than_the_references_is_named(
 
 
 def test_compare_reads_a_shipped_report_folder(folders: dict[str, Path]) -> None:
-    from benchmark.compare import load_rows
+    from benchmark.reporting.compare import load_rows
 
     assert set(load_rows(folders["shipped"])["algorithm"]) == {"random", "expert"}
 

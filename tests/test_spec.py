@@ -7,8 +7,8 @@ from pathlib import Path
 import pytest
 from pydantic import Field
 
-from benchmark.protocol import Params
-from benchmark.spec import SuiteError, load_suite, spec_params
+from benchmark.plugin.protocol import Params
+from benchmark.suites.spec import SuiteError, load_suite, spec_params
 
 VALID = """\
 name: check
@@ -87,8 +87,8 @@ def test_task_settings_name_the_task_and_enter_the_job(tmp_path: Path) -> None:
 
 
 def test_the_authors_expert_is_a_named_task_setting_with_its_own_dataset(tmp_path: Path) -> None:
-    from benchmark import datasets
-    from benchmark.harness import run_job
+    from benchmark.data import datasets
+    from benchmark.execution.harness import run_job
 
     path = tmp_path / "suite.yaml"
     path.write_text(VALID.replace("  - domain: mountain-car\n", "  - domain: mountain-car\n    expert: authors\n"))

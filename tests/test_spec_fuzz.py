@@ -11,7 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from benchmark import cli
-from benchmark.spec import SuiteError, load_suite
+from benchmark.suites.spec import SuiteError, load_suite
 
 KEYS = ["name", "seeds", "evaluation", "every", "episodes", "tasks", "domain", "budget", "horizon", "demonstrations",
         "trajectories", "subsample", "algorithms", "params", "per_domain", "algorithm", "random", "rl", "cbirl",

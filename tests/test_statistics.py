@@ -1,4 +1,4 @@
-"""benchmark.statistics against values computed by hand on small arrays."""
+"""benchmark.reporting.statistics against values computed by hand on small arrays."""
 
 from __future__ import annotations
 
@@ -6,7 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from benchmark import statistics
+from benchmark.reporting import statistics
 
 
 def rows_of(scores: dict[tuple[str, str, int, int], list[float]]) -> pd.DataFrame:

@@ -1,5 +1,5 @@
-"""`bench tune` (benchmark.tuning): a study samples the declared space, keeps its trial budget, resumes after a
-kill with the same configuration, and tunes on seeds that imitate demonstrations no evaluation seed does."""
+"""`bench tune` (benchmark.execution.tuning): a study samples the declared space, keeps its trial budget, resumes after
+a kill with the same configuration, and tunes on seeds that imitate demonstrations no evaluation seed does."""
 
 from __future__ import annotations
 
@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 
-from benchmark import tuning
-from benchmark.spec import Job, Suite, parse_suite
-from benchmark.store import Store
+from benchmark.execution import tuning
+from benchmark.results.store import Store
+from benchmark.suites.spec import Job, Suite, parse_suite
 
 SUITE = """\
 name: tiny
@@ -96,7 +96,7 @@ def test_a_real_study_trains_each_sampled_configuration_through_the_harness(tmp_
 def test_a_suite_asks_for_the_tuned_configuration_and_its_jobs_say_so(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    from benchmark.spec import SuiteError, load_suite
+    from benchmark.suites.spec import SuiteError, load_suite
 
     record = tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path / "results", 6, 1,
                          run=fake_scores(monkeypatch, []))  # fmt: skip
@@ -120,7 +120,7 @@ def test_a_suite_asks_for_the_tuned_configuration_and_its_jobs_say_so(
 def test_the_report_says_which_methods_were_tuned_and_on_what_budget() -> None:
     import pandas as pd
 
-    from benchmark.report import tuning_lines
+    from benchmark.reporting.report import tuning_lines
 
     study = {"suite": "tiny", "task": "mountain-car n1 k10", "trials": 6, "finished": 5, "pruned": 1, "seeds": [3, 4],
              "steps_per_job": 300}  # fmt: skip

@@ -26,10 +26,11 @@ from stable_baselines3.common.vec_env import VecEnv, VecEnvWrapper
 
 from algorithms.cbirl.equality_net import EqualityNet, PairCounts, sample_pairs, train_epochs
 from algorithms.cbirl.reward import CaseBaseReward
-from algorithms.sb3 import LearnerParams, learn_rest, learner_state, load_learner_state, make_learner, make_vec_env
-from benchmark.protocol import Algorithm, TrainingContext
-from benchmark.registry import register
-from benchmark.search import Dimension, Float, Int
+from algorithms.common.base import LearnerAlgorithm
+from algorithms.common.sb3 import LearnerParams, make_vec_env
+from benchmark.plugin.protocol import TrainingContext
+from benchmark.plugin.registry import register
+from benchmark.plugin.search import Dimension, Float, Int
 
 
 class CBIRLParams(LearnerParams):
@@ -90,7 +91,7 @@ class CBIRLParams(LearnerParams):
         "equality_lr": Float(1e-5, 1e-2, log=True),
         "window_frame": Int(5, 50),
     }
-    """What `bench tune` searches (benchmark.tuning)."""
+    """What `bench tune` searches (benchmark.execution.tuning)."""
 
 
 class CaseBaseRewardEnv(VecEnvWrapper):
@@ -173,7 +174,7 @@ class CaseBaseRewardEnv(VecEnvWrapper):
 
 
 @register("cbirl")
-class CBIRL(Algorithm):
+class CBIRL(LearnerAlgorithm):
     """Case-Based IRL: reward = position of the most similar expert state, by a temporal-coherence Equality Net."""
 
     Params = CBIRLParams
@@ -198,7 +199,7 @@ class CBIRL(Algorithm):
         self._train_equality_net(p.pretrain_epochs)
         self.case_reward.refresh(self.net)
         env = CaseBaseRewardEnv(make_vec_env(context.make_env, p.n_envs), self)
-        self.model = make_learner(p, env, context.seed, log=context.log)
+        self.make_model(env)
 
     def reward(self, observations: np.ndarray) -> np.ndarray:
         return self.case_reward(observations)
@@ -232,17 +233,11 @@ class CBIRL(Algorithm):
         self.context.log("equality_net/loss", loss)
         self.case_reward.refresh(self.net)
 
-    def learn(self) -> None:
-        learn_rest(self.model, self.context.budget)
-
-    def predict(self, observations: np.ndarray) -> np.ndarray:
-        return self.model.predict(observations, deterministic=True)[0]
-
     def state(self) -> dict[str, Any]:
         """The learner, E and its optimiser, E's trajectory buffer and both generators; the agent episodes in flight
         are not kept (a resumed learner starts new ones)."""
         return {
-            "learner": learner_state(self.model),
+            "learner": super().state(),
             "net": self.net.state_dict(),
             "optimizer": self.optimizer.state_dict(),
             "buffer": [torch.from_numpy(states) for states in self.buffer],
@@ -252,7 +247,7 @@ class CBIRL(Algorithm):
         }
 
     def load_state(self, state: dict[str, Any], steps_used: int) -> None:
-        load_learner_state(self.model, state["learner"], steps_used)
+        super().load_state(state["learner"], steps_used)
         self.net.load_state_dict(state["net"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.buffer.clear()

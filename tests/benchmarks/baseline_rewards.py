@@ -21,8 +21,8 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 from algorithms.density import DensityParams, StatePairDensity
 from algorithms.gaifo import StridedObservation
 from algorithms.pwil import PWILParams, WassersteinReward, expert_atoms
-from benchmark import datasets
-from benchmark.domains import get_domain
+from benchmark.data import datasets
+from benchmark.data.domains import get_domain
 
 
 class Replay(gym.Env):

@@ -23,7 +23,8 @@ import pandas as pd
 
 from algorithms.cbirl.equality_net import EqualityNet
 from algorithms.cbirl.reward import CaseBaseReward
-from benchmark import checkpoints, datasets
+from benchmark.data import datasets
+from benchmark.execution import checkpoints
 
 TIMES = 11  # the matched case is printed at this many evenly spaced steps of each episode
 

@@ -25,8 +25,8 @@ import warnings
 import gymnasium as gym
 import numpy as np
 
-from benchmark import datasets, experts
-from benchmark.domains import get_domain
+from benchmark.data import datasets, experts
+from benchmark.data.domains import get_domain
 
 EPISODES, HORIZON = 5, 1000
 EXPERT_EPISODES = 50  # for --record: the expert's return is noisy from episode to episode

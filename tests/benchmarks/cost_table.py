@@ -20,8 +20,8 @@ import json
 import time
 from pathlib import Path
 
-from benchmark.harness import run_job
-from benchmark.spec import Job, load_suite
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import Job, load_suite
 
 
 def measure(job: Job, steps: int) -> dict[str, float]:

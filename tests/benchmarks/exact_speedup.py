@@ -29,22 +29,23 @@ from stable_baselines3.common.policies import ActorCriticPolicy
 from stable_baselines3.common.vec_env import DummyVecEnv
 from torch import nn
 
-from benchmark.harness import JobOutcome, run_job
-from benchmark.reproduce import DIAGNOSTIC_COLUMNS, ROW_COLUMNS, identical
+from benchmark.execution.harness import run_job
+from benchmark.execution.reproduce import DIAGNOSTIC_COLUMNS, ROW_COLUMNS, identical
+from benchmark.results.store import JobOutcome
 from tests.benchmarks.test_throughput import BUDGETS, shortened_job
 
 
 @contextlib.contextmanager
 def sb3_as_released() -> Iterator[None]:
-    """algorithms.sb3 as it was before the lean policy: SB3's algorithms, policy (and its Adam), rollout buffer and
-    vec env, layers called as modules."""
+    """algorithms.common.sb3 as it was before the lean policy: SB3's algorithms, policy (and its Adam), rollout buffer
+    and vec env, layers called as modules."""
     with (
-        mock.patch("algorithms.sb3.LeanPPO", PPO),
-        mock.patch("algorithms.sb3.LeanA2C", A2C),
-        mock.patch("algorithms.sb3.LeanCategoricalPolicy", ActorCriticPolicy),
-        mock.patch("algorithms.sb3.CopyingRolloutBuffer", RolloutBuffer),
-        mock.patch("algorithms.sb3.CopyingDummyVecEnv", DummyVecEnv),
-        mock.patch("algorithms.sb3.run_layers", lambda module, x: nn.Module.__call__(module, x)),
+        mock.patch("algorithms.common.sb3.LeanPPO", PPO),
+        mock.patch("algorithms.common.sb3.LeanA2C", A2C),
+        mock.patch("algorithms.common.sb3.LeanCategoricalPolicy", ActorCriticPolicy),
+        mock.patch("algorithms.common.sb3.CopyingRolloutBuffer", RolloutBuffer),
+        mock.patch("algorithms.common.sb3.CopyingDummyVecEnv", DummyVecEnv),
+        mock.patch("algorithms.common.sb3.run_layers", lambda module, x: nn.Module.__call__(module, x)),
         mock.patch("algorithms.gaifo.make_lean", lambda model: None),
         mock.patch("algorithms.gaifo.LeanAdam", torch.optim.Adam),
         mock.patch("algorithms.gaifo.gail_discriminator_step", imitations_discriminator_step),

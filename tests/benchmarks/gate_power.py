@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from benchmark.compare import DEFAULT_THRESHOLD, compare, load_rows
+from benchmark.reporting.compare import DEFAULT_THRESHOLD, compare, load_rows
 
 DELTAS = np.round(np.arange(0.0, 1.51, 0.05), 2)
 

@@ -13,7 +13,7 @@ import numpy as np
 import torch
 
 from algorithms.bco import BCOParams, Interactions, InverseDynamics
-from benchmark.domains import get_domain
+from benchmark.data.domains import get_domain
 
 
 def play(domain: str, steps: int, seed: int, k: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -14,8 +14,8 @@ from __future__ import annotations
 import argparse
 import statistics
 
-from benchmark.harness import run_job
-from benchmark.spec import Job
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import Job
 from tests.benchmarks.test_throughput import BUDGETS, shortened_job
 
 

@@ -17,8 +17,8 @@ import statistics
 import time
 from unittest import mock
 
-from benchmark import harness
-from benchmark.spec import Job
+from benchmark.execution import harness
+from benchmark.suites.spec import Job
 from tests.benchmarks.test_throughput import BUDGETS, shortened_job
 from tests.conftest import train_here
 

@@ -19,9 +19,9 @@ from pathlib import Path
 
 from rich.console import Console
 
-from benchmark.scheduler import run_suite
-from benchmark.spec import load_suite
-from benchmark.store import Store
+from benchmark.execution.scheduler import run_suite
+from benchmark.results.store import Store
+from benchmark.suites.spec import load_suite
 
 SUITE = """\
 name: scale

@@ -10,8 +10,8 @@ from typing import Any
 import gymnasium as gym
 import pytest
 
-from benchmark.domains import get_domain
-from benchmark.harness import StepCounter, TrainingEnv
+from benchmark.data.domains import get_domain
+from benchmark.execution.harness import StepCounter, TrainingEnv
 
 
 @pytest.mark.parametrize("name", ["mountain-car", "acrobot"])

@@ -17,8 +17,8 @@ from typing import Any
 
 import pytest
 
-from benchmark.harness import run_job
-from benchmark.spec import Job, load_suite
+from benchmark.execution.harness import run_job
+from benchmark.suites.spec import Job, load_suite
 
 # Long enough to pass mountain-car DQN's 10,000 warm-up steps, and five of lunar-lander's 2048-step PPO rollouts.
 BUDGETS = {"mountain-car": 30_000, "acrobot": 30_000, "lunar-lander": 10_240, "half-cheetah-discrete": 10_240}

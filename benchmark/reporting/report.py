@@ -1,0 +1,566 @@
+"""`bench report`: a suite's results as the page for a paper's appendix, in markdown and self-contained HTML.
+
+    build(results)  ->  Report: tables (pandas) and figure data, statistics from benchmark.reporting.statistics
+    render(report, out)  ->  out/report.md, out/report.html, out/figures/*.png and *.svg
+
+Everything but the `generated` timestamp is a function of the results and the bootstrap seed: the same inputs give
+byte-identical files (fixed SVG ids, no dates in figure metadata, sorted tables).
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import json
+import re
+from collections import Counter
+from datetime import UTC, datetime
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from benchmark.reporting import claims, figures, paper, statistics
+from benchmark.reporting.contents import Report, ReportError
+from benchmark.results import shipped
+from benchmark.results.store import Store
+
+
+def paper_columns(row: dict[str, Any], final_returns: np.ndarray) -> tuple[str, str]:
+    """For a final-score row that follows the paper's protocol: the authors' median [q25, q75] at the same step
+    (their scale), and ours on their scale ("?" where their references are unknown); else two empty cells."""
+    curve = paper.curve_of(row["algorithm"], row["domain"], row["trajectories"], row["subsample"])
+    authors = paper.authors_at(curve, row["domain"], row["step"]) if curve else None
+    if authors is None:
+        return "", ""
+    rescaled = paper.to_authors_scale(final_returns, row["domain"])
+    ours = "?" if rescaled is None else quantile_cell(rescaled)
+    return f"{authors[1]:.3f} [{authors[0]:.3f}, {authors[2]:.3f}]", ours
+
+
+def quantile_cell(values: np.ndarray) -> str:
+    q25, median, q75 = np.quantile(values, [0.25, 0.5, 0.75])
+    return f"{median:.3f} [{q25:.3f}, {q75:.3f}]"
+
+
+def build(
+    results: Path,
+    reps: int = 2000,
+    seed: int = 0,
+    generated: str | None = None,
+    references: list[Path] | tuple[Path, ...] = (),
+    diagnostics: bool = False,
+) -> Report:
+    """Every table and figure of the report of the suite stored in `results`.
+
+    Args:
+        results: the results folder.
+        reps: bootstrap repetitions.
+        seed: bootstrap seed.
+        generated: the "Generated" line (None: now).
+        references: shipped results folders whose rows of the same tasks and protocol stand beside these
+            (benchmark.results.shipped).
+        diagnostics: whether to gather what the algorithms logged while training, for its figures.
+
+    Returns:
+        The report, ready to render.
+
+    Raises:
+        ReportError: no finished job in `results`."""
+    store = Store(results)
+    planned = store.planned()
+    if store.rows().empty:
+        raise ReportError(f"{results}: no finished jobs to report")
+    joined = shipped.join(store, list(references))
+    rows, records = joined.rows, joined.records
+    if planned and not records.empty:  # the user's jobs no longer in the suite are not reported
+        own = records["job_id"].isin(set(store.records()["job_id"]))
+        records = records[~own | records["job_id"].isin(planned)]
+    tasks = sorted(rows["task"].unique(), key=statistics.task_order)
+    scores = statistics.run_scores(rows)
+
+    final = statistics.final_scores(rows)
+    final["domain"] = final["task"].map(rows.groupby("task")["domain"].first())
+    keys = list(zip(final["task"], final["algorithm"], strict=True))
+    per_task = {
+        (t, a): scores.loc[(scores["task"] == t) & (scores["algorithm"] == a), "score"].to_numpy()[:, None]
+        for t, a in keys
+    }  # (seeds, 1) per task and algorithm
+    estimates = statistics.interval_estimates(per_task, lambda x: np.array([statistics.iqm(x)]), reps, seed)
+    final[["iqm", "iqm lo", "iqm hi"]] = [[float(v[0]) for v in estimates[key]] for key in keys]
+    last = statistics.last_evaluation(rows)
+    final_returns = {key: group["return"].to_numpy() for key, group in last.groupby(["task", "algorithm"])}
+    final[["paper", "ours on paper scale"]] = [
+        paper_columns(r, final_returns[(r["task"], r["algorithm"])]) for r in final.to_dict("records")
+    ]
+    final["shown"] = [
+        r["algorithm"] + ("*" if r["privileged"] else "") + ("†" if r["sees_more"] else "")
+        for r in final.to_dict("records")
+    ]
+
+    # An algorithm that saw more of the demonstrations than a task gives is not ranked beside those that did not.
+    sees_more = {(r["task"], r["algorithm"]) for r in final.to_dict("records") if r["sees_more"]}
+    excluded_names = sorted({algorithm for _, algorithm in sees_more})
+    excluded = [f"{name}: sees more demonstration states than its task gives" for name in excluded_names]
+    matrices = statistics.score_matrices(scores[~scores["algorithm"].isin(excluded_names)], tasks)
+    curves = statistics.learning_curves(rows)
+    lowest, highest = float(scores["score"].min()), float(scores["score"].max())
+    taus = np.round(np.linspace(min(0.0, np.floor(lowest * 4) / 4), max(1.0, np.ceil(highest * 4) / 4), 41), 6)
+    efficiency = statistics.steps_to_threshold(curves).pivot(index="task", columns="algorithm", values="first step")
+    efficiency = efficiency.reindex([task for task in tasks if task in efficiency.index])
+
+    few_seeds = fewer_seeds(final, planned)
+    sweeps = statistics.sweeps(task_settings(rows, records, planned))
+    areas = sweep_areas(final, sweeps)
+    done, code = store.done_ids(), store.code_status()
+    stale = {job_id for job_id, status in code.items() if status == "stale"}
+    equivalent = {job_id for job_id, status in code.items() if status == "equivalent"}
+    failed = [] if records.empty else records[(records["status"] == "failed") & ~records["job_id"].isin(done)]
+    settled = done | (set() if len(failed) == 0 else set(failed["job_id"]))
+    return Report(
+        suite=", ".join(sorted(rows["suite"].unique())),
+        results=str(results),
+        rows=rows,
+        generated=generated or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),
+        tasks=tasks,
+        domains=dict(zip(final["task"], final["domain"], strict=True)),
+        references=scale_references(rows),
+        final=final,
+        curves=curves,
+        aggregates=statistics.aggregates(matrices, reps, seed) if matrices else pd.DataFrame(),
+        aggregate_tasks=tasks,
+        aggregate_runs=min((len(m) for m in matrices.values()), default=0),
+        improvement=statistics.probability_of_improvement(matrices) if len(matrices) > 1 else pd.DataFrame(),
+        profiles=statistics.performance_profiles(matrices, taus, reps, seed) if matrices else {},
+        taus=taus,
+        efficiency=efficiency,
+        privileged=dict(zip(final["algorithm"], final["privileged"].astype(bool), strict=True)),
+        sees_more=sees_more,
+        excluded=excluded,
+        failed=[] if len(failed) == 0 else failed[["label", "error"]].sort_values("label").to_dict("records"),
+        missing=missing_jobs({job_id: job for job_id, job in planned.items() if job_id not in settled}, planned),
+        few_seeds=few_seeds,
+        seed_counts=seed_counts(final),
+        stale=sorted(planned[job_id]["label"] for job_id in stale) + joined.stale,
+        sweeps=sweeps,
+        areas=areas,
+        limits=sweep_limits(final, sweeps),
+        diagnostics=labelled_diagnostics(store, planned) if diagnostics else pd.DataFrame(),
+        references_added=joined.added,
+        references_refused=joined.refused,
+        references_unequal=joined.unequal,
+        versus=versus_references(scores, store.rows(), reps, seed) if joined.added else pd.DataFrame(),
+        tuning=tuning_lines(records),
+        claims=claims.evaluate(rows, reps, seed),
+        cost=job_cost(rows, records),
+        provenance=provenance(
+            records, sorted(Counter(planned[j]["algorithm"] for j in equivalent).items()), Counter(code.values())
+        ),
+        reps=reps,
+        seed=seed,
+    )
+
+
+def missing_jobs(missing: dict[str, Any], planned: dict[str, Any]) -> list[str]:
+    """One line per task and set of missing seeds, naming the algorithms (or "every algorithm") that lack them, so
+    that a suite half-run reads in a few lines rather than one per job. `missing` and `planned` are plan entries
+    (label, task, algorithm, seed) by job id."""
+    seeds: dict[tuple[str, str], list[int]] = {}
+    for job in missing.values():
+        seeds.setdefault((job["task"], job["algorithm"]), []).append(job["seed"])
+    algorithms: dict[tuple[str, tuple[int, ...]], list[str]] = {}
+    for (task, algorithm), missed in sorted(seeds.items()):
+        algorithms.setdefault((task, tuple(sorted(missed))), []).append(algorithm)
+    order = {task: i for i, task in enumerate(dict.fromkeys(job["task"] for job in planned.values()))}
+    lines = []
+    for (task, missed), names in sorted(algorithms.items(), key=lambda item: (order[item[0][0]], item[0][1])):
+        every = {job["algorithm"] for job in planned.values() if job["task"] == task} == set(names)
+        noun = "seed" if len(missed) == 1 else "seeds"
+        lines.append(
+            f"{task}: {noun} {seed_ranges(list(missed))} of {'every algorithm' if every else ', '.join(names)}"
+        )
+    return lines
+
+
+def fewer_seeds(final: pd.DataFrame, planned: dict[str, Any]) -> list[str]:
+    """One line per algorithm with fewer seeds on a task than the task's best-served algorithm has, unless it has
+    all the seeds its suite planned for it (a suite may give its costly baselines fewer seeds by design: that is
+    `seed_counts`' note, not an incomplete result).
+
+    Args:
+        final: one row per (task, algorithm), with columns task, algorithm and seeds (how many runs it has).
+        planned: the suite's plan entries (label, task, algorithm, seed) by job id; empty when it has none.
+
+    Returns:
+        The lines, in `final`'s order."""
+    wanted = Counter((job["task"], job["algorithm"]) for job in planned.values())
+    most = final.groupby("task")["seeds"].transform("max")
+    return [
+        f"{r['algorithm']} on {r['task']}: {plural(r['seeds'], 'seed')}, others {m}"
+        for r, m in zip(final.to_dict("records"), most, strict=True)
+        if r["seeds"] < min(m, wanted.get((r["task"], r["algorithm"]), m))
+    ]
+
+
+def seed_counts(final: pd.DataFrame) -> str:
+    """How many seeds the algorithms have, where that differs between them, from the most seeds to the fewest:
+    "5 for cbirl, random; 3 for gail*" ("3-5" for an algorithm whose count differs between tasks); "" when all
+    agree.
+
+    final: one row per (task, algorithm), with columns algorithm, privileged and seeds.
+    """
+    names = final["algorithm"] + np.where(final["privileged"].astype(bool), "*", "")  # as the tables mark them
+    per_algorithm = final.groupby(names)["seeds"].agg(["min", "max"])
+    labels = {name: str(lo) if lo == hi else f"{lo}-{hi}" for name, (lo, hi) in per_algorithm.iterrows()}
+    if len(set(labels.values())) == 1:
+        return ""
+    groups: dict[str, list[str]] = {}
+    for name in sorted(labels, key=lambda name: (-per_algorithm.at[name, "max"], name)):
+        groups.setdefault(labels[name], []).append(name)
+    return "; ".join(f"{count} for {', '.join(names)}" for count, names in groups.items())
+
+
+def plural(count: int, noun: str) -> str:
+    return f"{count} {noun}" + ("" if count == 1 else "s")
+
+
+def seed_ranges(seeds: list[int]) -> str:
+    """[0, 1, 2, 4] -> "0-2, 4"."""
+    ordered, runs = sorted(seeds), []
+    for seed in ordered:
+        if runs and seed == runs[-1][1] + 1:
+            runs[-1][1] = seed
+        else:
+            runs.append([seed, seed])
+    return ", ".join(str(a) if a == b else f"{a}-{b}" for a, b in runs)
+
+
+def labelled_diagnostics(store: Store, planned: dict[str, Any]) -> pd.DataFrame:
+    """The stored diagnostics of the planned jobs with their task, algorithm and seed."""
+    table = store.diagnostics()
+    table = table[table["job_id"].isin(planned)]
+    for key in ("task", "algorithm", "seed"):
+        table[key] = table["job_id"].map({job_id: job[key] for job_id, job in planned.items()})
+    return table
+
+
+def write_tensorboard(results: Path, out: Path) -> int:
+    """TensorBoard event files under `out`, one run per job (named by its label): what the algorithm logged while
+    training, and its evaluations' median scaled return; returns how many runs were written."""
+    from torch.utils.tensorboard import SummaryWriter
+
+    store = Store(results)
+    planned, rows, diagnostics = store.planned(), store.rows(), store.diagnostics()
+    written = 0
+    for job_id, job in planned.items():
+        own, logged = rows[rows["job_id"] == job_id], diagnostics[diagnostics["job_id"] == job_id]
+        if own.empty and logged.empty:
+            continue
+        with SummaryWriter(str(out / slug_path(job["label"]))) as writer:
+            for entry in logged.itertuples():
+                writer.add_scalar(entry.name, entry.value, entry.step)
+            for step, values in own.groupby("step")["scaled_return"]:
+                writer.add_scalar("evaluation/scaled_return (median)", float(values.median()), int(step))
+        written += 1
+    return written
+
+
+def slug_path(label: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.=\[\],-]+", "_", label).strip("_")
+
+
+def task_settings(rows: pd.DataFrame, records: pd.DataFrame, planned: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """Per task: domain, the task's own trajectories and subsample, and its other settings together ("rest"), read
+    from a job of the task that saw what the task gives (not an algorithm's override)."""
+    settings: dict[str, dict[str, Any]] = {}
+    own = rows[~rows["sees_more"]] if "sees_more" in rows else rows
+    specs = dict(zip(records["job_id"], records["spec"], strict=True)) if not records.empty else {}
+    for (task, job_id), group in own.groupby(["task", "job_id"]):
+        if task in settings or job_id not in specs:
+            continue
+        spec = json.loads(specs[job_id])
+        demos = spec["demonstrations"]
+        rest = (spec["budget"], spec.get("episode_end"), demos.get("keep"), demos.get("selection"))
+        first = group.iloc[0]
+        settings[str(task)] = {
+            "domain": first["domain"], "trajectories": demos["trajectories"], "subsample": demos["subsample"],
+            "rest": rest,
+        }  # fmt: skip
+    return settings
+
+
+def sweep_areas(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFrame:
+    """Algorithm x sweep: the area under the algorithm's final IQM over the sweep (log scale for the subsample),
+    i.e. its mean score over the sweep, where it ran at every one of the sweep's values."""
+    records = []
+    for sweep in sweeps:
+        values = np.array([value for value, _ in sweep["tasks"]], dtype=np.float64)
+        names = [task for _, task in sweep["tasks"]]
+        table = final[final["task"].isin(names)].pivot(index="algorithm", columns="task", values="iqm")
+        for algorithm, row in table.iterrows():
+            if row[names].notna().all():
+                area = statistics.area_under(values, row[names].to_numpy(), log=sweep["axis"] == "subsample")
+                fixed = f"n{sweep['fixed']}" if sweep["axis"] == "subsample" else f"k{sweep['fixed']}"
+                records.append(
+                    {"sweep": f"{sweep['domain']}, {sweep['axis']} ({fixed})", "algorithm": algorithm, "area": area}
+                )
+    table = pd.DataFrame(records, columns=["sweep", "algorithm", "area"])
+    return table.pivot(index="algorithm", columns="sweep", values="area") if records else pd.DataFrame()
+
+
+def sweep_limits(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFrame:
+    """Algorithm x subsample sweep: the sparsest subsampling rate up to which the algorithm still learns, i.e. its
+    final IQM is at least claims.COLLAPSED (the claims' "can no longer learn" rule) at that rate and every denser one:
+    "all" where it never falls below, "none" where it already does on every state; where it ran at every rate."""
+    records = []
+    for sweep in (sweep for sweep in sweeps if sweep["axis"] == "subsample"):
+        names = [task for _, task in sweep["tasks"]]
+        table = final[final["task"].isin(names)].pivot(index="algorithm", columns="task", values="iqm")
+        for algorithm, row in table.iterrows():
+            if row[names].notna().all():
+                learns = row[names].to_numpy() >= claims.COLLAPSED
+                fails = int(np.argmin(learns)) if not learns.all() else len(names)
+                limit = "all" if fails == len(names) else "none" if fails == 0 else str(sweep["tasks"][fails - 1][0])
+                name = f"{sweep['domain']}, n{sweep['fixed']}"
+                records.append({"sweep": name, "algorithm": algorithm, "learns up to": limit})
+    table = pd.DataFrame(records, columns=["sweep", "algorithm", "learns up to"])
+    return table.pivot(index="algorithm", columns="sweep", values="learns up to") if records else pd.DataFrame()
+
+
+def tuning_lines(records: pd.DataFrame) -> list[str]:
+    """Per algorithm with done jobs: tuned by `bench tune` (the study's task, trials and steps a trial), or not; []
+    when none was, which the report says in one line."""
+    studies: dict[str, set[str]] = {}
+    for record in records.to_dict("records") if not records.empty else []:
+        if record["status"] == "done":
+            study = json.loads(record["spec"]).get("tuned")
+            studies.setdefault(record["algorithm"], set()).add(
+                ""
+                if study is None
+                else f"tuned on {study['task']} of {study['suite']}: {study['trials']} trials ({study['pruned']} "
+                f"pruned) of up to {len(study['seeds'])} seeds x {study['steps_per_job']:,} steps"
+            )
+    if not any(any(lines) for lines in studies.values()):
+        return []
+    return [
+        f"{name}: {'; '.join(sorted(s for s in lines if s)) or 'not tuned'}" for name, lines in sorted(studies.items())
+    ]
+
+
+def versus_references(scores: pd.DataFrame, own_rows: pd.DataFrame, reps: int, seed: int) -> pd.DataFrame:
+    """Per task, each method of the results folder's own against each reference placed beside it (`--with`).
+
+    Args:
+        scores: statistics.run_scores of every row, the references' included.
+        own_rows: the results folder's own rows (which (task, algorithm) pairs are the user's).
+        reps: bootstrap repetitions.
+        seed: bootstrap seed.
+
+    Returns:
+        Columns task, yours, reference, runs (the fewer of the two), and statistics.against's p and diff with their
+        intervals."""
+    own = set(zip(own_rows["task"], own_rows["algorithm"], strict=True))
+    records = []
+    for task, group in scores.groupby("task"):
+        runs = {name: g.sort_values("seed")["score"].to_numpy() for name, g in group.groupby("algorithm")}
+        for yours in sorted(name for name in runs if (task, name) in own):
+            for reference in sorted(name for name in runs if (task, name) not in own):
+                pair = statistics.against(runs[yours], runs[reference], reps, seed)
+                fewer = min(len(runs[yours]), len(runs[reference]))
+                records.append({"task": task, "yours": yours, "reference": reference, "runs": fewer, **pair})
+    return pd.DataFrame(records)
+
+
+def pair_cell(point: float, lower: float, upper: float, runs: int) -> str:
+    """A comparison's estimate with its CI, which fewer than MIN_RUNS_INTERVAL runs a side do not give.
+
+    Args:
+        point: the estimate.
+        lower: its interval's lower end.
+        upper: its upper end.
+        runs: the fewer runs of the two sides.
+
+    Returns:
+        The table cell."""
+    return interval(point, lower, upper) if runs >= statistics.MIN_RUNS_INTERVAL else f"{number(point)} (no CI)"
+
+
+def scale_references(rows: pd.DataFrame) -> dict[str, tuple[float, float]]:
+    """Per task, the (random, expert) returns its rows were scaled with (its dataset's, whoever's expert made it),
+    read back from the rows themselves: scaled = (return - random) / (expert - random) through the task's lowest
+    and highest return. A task whose rows all return the same is left out (nothing to read it from)."""
+    found = {}
+    for task, group in rows.groupby("task"):
+        low, high = group.loc[group["return"].idxmin()], group.loc[group["return"].idxmax()]
+        if high["scaled_return"] == low["scaled_return"]:
+            continue
+        margin = (high["return"] - low["return"]) / (high["scaled_return"] - low["scaled_return"])
+        random = low["return"] - low["scaled_return"] * margin
+        found[str(task)] = (float(random), float(random + margin))
+    return found
+
+
+def job_cost(rows: pd.DataFrame, records: pd.DataFrame) -> pd.DataFrame:
+    """What the reported jobs took, as their job table recorded it: per task and algorithm, the jobs with rows, the
+    median minutes per job and the CPU-hours in all (training and evaluation; each job runs on one worker with one
+    torch thread, so its wall time is its CPU time). The job table times only a resumed job's last stretch; the
+    seconds it spent before are the wall time its rows recorded at the checkpoint it resumed from."""
+    columns = ["task", "algorithm", "jobs", "minutes per job", "CPU-hours"]
+    if records.empty:
+        return pd.DataFrame(columns=columns)
+    jobs = records.assign(task=records["job_id"].map(rows.groupby("job_id")["task"].first()))  # NaN: no rows, failed
+    resumed_from = rows["job_id"].map(jobs.set_index("job_id")["resumed_from"])
+    before = rows[rows["step"] <= resumed_from].groupby("job_id")["wall_time"].max()
+    seconds = jobs["train_seconds"] + jobs["eval_seconds"] + jobs["job_id"].map(before).fillna(0.0)
+    seconds = seconds.groupby([jobs["task"], jobs["algorithm"]])
+    table = pd.DataFrame(
+        {"jobs": seconds.size(), "minutes per job": seconds.median() / 60, "CPU-hours": seconds.sum() / 3600}
+    )
+    table = table.reset_index()[columns]
+    in_order = sorted(range(len(table)), key=lambda i: statistics.task_order(table.at[i, "task"]))  # stable
+    return table.iloc[in_order].reset_index(drop=True)
+
+
+def provenance(
+    records: pd.DataFrame, equivalent: list[tuple[str, int]] | None = None, made_by: Counter[str] | None = None
+) -> dict[str, Any]:
+    """What produced the results: commits, package versions, machines (CPU models) and dataset digests (each with
+    its job count), the spec hash (the job id) of every job, `equivalent` (algorithms whose jobs were made by code
+    recorded as equivalent to this checkout's, with their job counts) and, where the rows come from several commits,
+    why they stand together or not (`mixed`, from `made_by`: the done jobs' store.code_status counts)."""
+    if records.empty:
+        empty = ("commits", "versions", "machines", "datasets", "jobs", "code_differs", "equivalent")
+        return {key: [] for key in empty} | {"mixed": ""}
+    specs = records["spec"].map(json.loads)
+    # rows of several commits stand together only where each algorithm's code fingerprint is the same
+    code_differs = sorted(a for a, n in records.groupby("algorithm")["code"].nunique().items() if n > 1)
+    commits = (records["commit"].fillna("unknown") + records["dirty"].map({True: " (dirty)", False: ""})).value_counts()
+    datasets = pd.Series([f"{s['domain']}: {s['dataset_sha256']}" for s in specs]).value_counts()
+    return {
+        "commits": sorted(commits.items()),
+        "versions": sorted(records["versions"].map(readable_versions).value_counts().items()),
+        "machines": sorted(
+            records.get("machine", pd.Series(index=records.index)).fillna("not recorded").value_counts().items()
+        ),
+        "datasets": sorted(datasets.items()),
+        "jobs": sorted(zip(records["label"], records["job_id"], records["status"], strict=True)),
+        "code_differs": code_differs,
+        "equivalent": sorted(equivalent or []),
+        "mixed": mixed_commits(len(commits), code_differs, made_by or Counter()),
+    }
+
+
+def mixed_commits(commits: int, code_differs: list[str], made_by: Counter[str]) -> str:
+    """Why rows of several commits may stand in one report: every job was made by this checkout's code or by code
+    recorded as equivalent to it (reruns of some of its jobs by this code matched bit for bit), so none is owed a
+    rerun; or what stops them. An algorithm whose code differs between the commits stands with the rest when each
+    of its fingerprints is this checkout's or recorded as equivalent to it (no job is stale)."""
+    if commits < 2:
+        return ""
+    if code_differs and (made_by["stale"] or not made_by):
+        return "code differs between those commits for: " + ", ".join(code_differs)
+    made = [f"{plural(made_by['current'], 'job')} by this checkout's code"] if made_by["current"] else []
+    if made_by["equivalent"]:
+        made.append(
+            f"{plural(made_by['equivalent'], 'job')} by code recorded as equivalent to it (reruns of some of them by"
+            " this code matched bit for bit: benchmark/results/equivalent_code.json)"
+        )
+    if made_by["stale"]:
+        stale = plural(made_by["stale"], "job")
+        return f"rows of {commits} commits: {', '.join(made)}, and {stale} by other code (stale: rerun them)"
+    return f"rows of {commits} commits stand together: {', '.join(made)}, so none needs a rerun"
+
+
+def readable_versions(versions: str) -> str:
+    return ", ".join(f"{name} {version}" for name, version in json.loads(versions).items())
+
+
+# ----------------------------------------------------------------------------------------------------------- render
+
+
+def number(value: Any, digits: int = 2) -> str:
+    return "-" if value is None or (isinstance(value, float) and np.isnan(value)) else f"{value:.{digits}f}"
+
+
+def interval(point: float, lower: float, upper: float) -> str:
+    return f"{number(point)} [{number(lower)}, {number(upper)}]"
+
+
+def iqm_cell(point: float, lower: float, upper: float, runs: int) -> str:
+    """An IQM with its CI, or what the runs allow.
+
+    Args:
+        point: the IQM (the mean below MIN_RUNS_IQM runs: a 25% trimmed mean of so few trims nothing).
+        lower: the interval's lower end.
+        upper: its upper end (neither shown below MIN_RUNS_INTERVAL runs: a bootstrap over so few is about
+            [min, max]).
+        runs: the runs (seeds) it rests on.
+
+    Returns:
+        The table cell."""
+    if runs < statistics.MIN_RUNS_IQM:
+        return f"{number(point)} (mean of {runs})"
+    if runs < statistics.MIN_RUNS_INTERVAL:
+        return f"{number(point)} (no CI: {runs} runs)"
+    return interval(point, lower, upper)
+
+
+def steps(value: Any) -> str:
+    return "never" if pd.isna(value) else f"{int(value):,}"
+
+
+def markdown_cell(text: Any) -> str:
+    """Text safe in a GitHub markdown table: no HTML, no column breaks."""
+    return html.escape(str(text), quote=False).replace("|", "\\|")
+
+
+def render(report: Report, out: Path) -> list[Path]:
+    """Write report.md, report.html, figures/ and rows.parquet (the data, e.g. a baseline for `bench compare`)
+    under `out`; returns the report files."""
+    import jinja2
+
+    out.mkdir(parents=True, exist_ok=True)
+    report.rows.sort_values(["task", "algorithm", "seed", "step", "episode"]).to_parquet(
+        out / "rows.parquet", index=False
+    )
+    report.figures = figures.draw(report, out / "figures")
+    templates = resources.files("benchmark.reporting") / "templates"
+    context = {
+        "r": report,
+        "paper_source": paper.results()["source"],
+        # why a cell reads "?", said only where one does
+        "references_unknown": paper.results()["references_unknown"]
+        if (report.final["ours on paper scale"] == "?").any()
+        else None,
+        "threshold": statistics.THRESHOLD,
+        "aggregate_names": statistics.AGGREGATES,
+        "number": number,
+        "interval": interval,
+        "iqm_cell": iqm_cell,
+        "pair_cell": pair_cell,
+        "min_runs_interval": statistics.MIN_RUNS_INTERVAL,
+        "steps": steps,
+        "fewest_runs": claims.FEWEST_RUNS,
+        "collapsed": claims.COLLAPSED,
+    }
+    written = []
+    for name, autoescape in (("report.md", False), ("report.html", True)):
+        env = jinja2.Environment(
+            autoescape=autoescape, undefined=jinja2.StrictUndefined, trim_blocks=True, lstrip_blocks=True
+        )
+        env.filters |= {
+            "cell": markdown_cell,
+            "jobs": lambda count: plural(count, "job"),
+            "png_data": lambda stem: png_data(out, stem),
+        }
+        text = env.from_string(templates.joinpath(f"{name}.j2").read_text()).render(context)
+        (out / name).write_text(text)
+        written.append(out / name)
+    return written
+
+
+def png_data(out: Path, stem: str) -> str:
+    """A data: URI of the figure's PNG, so that the HTML file needs nothing beside it."""
+    return "data:image/png;base64," + base64.b64encode((out / "figures" / f"{stem}.png").read_bytes()).decode()

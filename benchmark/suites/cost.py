@@ -1,0 +1,58 @@
+"""What jobs cost, estimated from the measured cost tables (reports/SUITE/cost.json, written by
+`python -m tests.benchmarks.cost_table SUITE --out reports/SUITE/cost.json`): env steps per second of each algorithm
+on each domain, seconds per evaluation, on the machine it was measured on. The paper suite's table comes first; the
+others add the algorithms it does not run (e.g. cbirl-paper-fast's observation-only baselines)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+from benchmark.suites.spec import Job
+
+REPORTS = Path(__file__).resolve().parents[2] / "reports"
+FIRST = "paper"
+
+Table = dict[tuple[str, str], dict[str, Any]]
+
+
+def tables(reports: Path = REPORTS) -> tuple[Table, list[Path]]:
+    """(domain, registered algorithm) -> measured row, from every committed table (the paper suite's wins where two
+    measured the same pair), and the files read; empty where none was committed."""
+    paths = sorted(reports.glob("*/cost.json"), key=lambda path: (path.parent.name != FIRST, path.parent.name))
+    merged: Table = {}
+    for path in paths:
+        for row in json.loads(path.read_text())["rows"]:
+            merged.setdefault((row["domain"], row["registered"]), row)
+    return merged, paths
+
+
+def estimate(jobs: list[Job], table: Table) -> tuple[float, int, int]:
+    """(CPU-hours, jobs estimated, jobs) for `jobs`: budget / measured steps per second, plus their evaluations;
+    a job whose domain and algorithm were never measured is left out of the hours and counted apart."""
+    hours, known = 0.0, 0
+    for job in jobs:
+        spec = job.spec
+        row = table.get((spec["domain"], spec.get("plugin", spec["algorithm"])))
+        if row is None:
+            continue
+        known += 1
+        budget, every = spec["budget"], spec["evaluation"]["every"]
+        evaluations = -(-budget // every) * spec["evaluation"]["episodes"] / row["episodes per evaluation"]
+        train = budget / row["env steps per s"] if row["env steps per s"] else row["seconds"]
+        hours += (train + evaluations * row["s per evaluation"]) / 3600
+    return hours, known, len(jobs)
+
+
+def summary(jobs: list[Job], reports: Path = REPORTS) -> str:
+    """One line: the estimated CPU time of `jobs`, and how many of them no table measured."""
+    table, paths = tables(reports)
+    hours, known, total = estimate(jobs, table)
+    if not known:
+        return (
+            f"no cost estimate: none of the {total} jobs' algorithms was measured on its domain (reports/*/cost.json)"
+        )
+    unknown = f", {total - known} not measured" if known < total else ""
+    read = ", ".join(str(path.relative_to(reports.parent)) for path in paths)
+    return f"about {hours:.1f} CPU-hours for {known} jobs{unknown} (from {read})"
