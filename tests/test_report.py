@@ -84,10 +84,17 @@ def test_the_report_has_every_table_and_figure_and_names_what_failed(rendered: P
     assert figures == [
         "curves-mountain-car-n1-k10.png",
         "curves-mountain-car-n1-k10.svg",
-        "performance-profile.png",
-        "performance-profile.svg",
-    ]
-    assert "(figures/curves-mountain-car-n1-k10.png)" in text
+        "final-scores.png",
+        "final-scores.svg",
+    ]  # no performance profile from 2 seeds a task
+    assert "[![" in text and "(figures/curves-mountain-car-n1-k10.png)](figures/curves-mountain-car-n1-k10.svg)" in text
+    opening = text.split("Contents: ")[0]  # the summary and the key figure come first
+    assert (
+        "- 1 task on mountain-car; 3 learning methods and 2 references; 2 seeds per method and task (2 failed"
+        in opening
+    )
+    assert "(figures/final-scores.png)" in opening
+    assert "[Final scores](#final-scores)" in text and "[Provenance](#provenance)" in text
     assert len(pd.read_parquet(rendered / "rows.parquet")) == 5 * 2 * 2 * 2  # algorithms x seeds x evals x episodes
 
 
@@ -106,7 +113,7 @@ def test_what_it_cost_sums_the_finished_jobs_as_their_job_table_recorded(results
     assert cost["CPU-hours"].sum() == pytest.approx((done["train_seconds"] + done["eval_seconds"]).sum() / 3600)
     assert set(cost["algorithm"]) == set(done["algorithm"])
     assert "## What it cost" in (rendered / "report.md").read_text()
-    assert "<h2>What it cost</h2>" in (rendered / "report.html").read_text()
+    assert ">What it cost</h2>" in (rendered / "report.html").read_text()
 
 
 def test_with_two_seeds_no_iqm_or_interval_is_claimed(rendered: Path) -> None:
@@ -126,6 +133,8 @@ def test_why_a_cell_reads_a_question_mark_is_said_only_where_one_does(results: P
 
 
 def test_same_results_and_seed_give_identical_files(results: Path, rendered: Path, tmp_path: Path) -> None:
+    (tmp_path / "figures").mkdir()
+    (tmp_path / "figures" / "curves-a-task-no-longer-run.png").write_bytes(b"")  # an earlier render's: removed
     report.render(report.build(results, reps=200, generated="fixed"), tmp_path)
     files = sorted(p.relative_to(rendered) for p in rendered.rglob("*") if p.is_file())
     assert files == sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*") if p.is_file())
@@ -147,15 +156,37 @@ def chromium() -> str | None:
     return path
 
 
+SECOND_SUITE = """\
+name: report-colours
+seeds: 1
+evaluation: {every: 200, episodes: 1}
+tasks:
+  - {domain: mountain-car, budget: 200, demonstrations: {trajectories: 1, subsample: 10}}
+algorithms:
+  test-greedy: {}
+  random: {}
+"""
+
+FIGURES_SHOWN = """Array.from(document.images, i => [i.complete, i.naturalWidth, i.getBoundingClientRect().width,
+    parseFloat(i.dataset.smallestText), i.closest('a') ? i.closest('a').getAttribute('href') : null])"""
+SWATCHES = """Object.fromEntries(Array.from(document.querySelectorAll('.swatch'),
+    s => [s.dataset.method, getComputedStyle(s).backgroundColor]))"""
+
+
 def test_the_html_report_renders_in_a_headless_browser(rendered: Path, tmp_path: Path) -> None:
     executable = chromium()
     if executable is None:
         pytest.skip("Debian's chromium is not installed (apt-get install chromium); CI installs it")
     from playwright.sync_api import sync_playwright
 
+    # A second report with fewer methods, in which a palette chosen by order would recolour test-greedy.
+    (tmp_path / "suite.yaml").write_text(SECOND_SUITE)
+    run_suite(load_suite(tmp_path / "suite.yaml"), tmp_path / "results", executor="serial")
+    report.render(report.build(tmp_path / "results", reps=50, generated="fixed"), tmp_path / "second")
+
     flags = ["--no-sandbox", "--disable-gpu", "--disable-background-networking", "--disable-component-update",
              "--disable-sync", "--no-first-run", "--disable-quic"]  # fmt: skip
-    console, requests, dialogs = [], [], []
+    console, requests, dialogs, shown, swatches = [], [], [], {}, []
     with sync_playwright() as playwright:
         browser = playwright.chromium.launch(executable_path=executable, args=flags)
         page = browser.new_page()
@@ -164,12 +195,27 @@ def test_the_html_report_renders_in_a_headless_browser(rendered: Path, tmp_path:
         page.on("request", lambda request: requests.append(request.url))
         page.on("dialog", lambda dialog: (dialogs.append(dialog.message), dialog.dismiss()))
         page.goto((rendered / "report.html").as_uri())
-        images = page.evaluate("Array.from(document.images, i => [i.complete, i.naturalWidth])")
+        for width in (1400, 1280, 1024):  # a researcher's windows
+            page.set_viewport_size({"width": width, "height": 900})
+            shown[width] = page.evaluate(FIGURES_SHOWN)
+        swatches.append(page.evaluate(SWATCHES))
+        anchors = page.evaluate("Array.from(document.querySelectorAll('nav.toc a'), a => a.getAttribute('href'))")
+        targets = page.evaluate("Array.from(document.querySelectorAll('[id]'), e => '#' + e.id)")
         injected = page.evaluate("window.__xss")
         page.screenshot(path=tmp_path / "report.png", full_page=True)
+        page.goto((tmp_path / "second" / "report.html").as_uri())
+        swatches.append(page.evaluate(SWATCHES))
         browser.close()
     assert [kind for kind, _ in console if kind in ("error", "pageerror")] == []
-    assert len(images) == 2 and all(complete and width > 0 for complete, width in images)
+    for width, images in shown.items():
+        assert len(images) == 2 and all(complete and natural > 0 for complete, natural, *_ in images)
+        for _, natural, displayed, smallest, link in images:
+            assert displayed >= 0.9 * natural, width  # shown at (nearly) its natural size ...
+            assert smallest * displayed / natural >= 10, width  # ... so that its smallest text is 10 px or more
+            assert link.endswith(".svg") and (rendered / link).is_file()  # and a click opens the full-size SVG
+    assert len(anchors) >= 8 and set(anchors) <= set(targets)  # every entry of the contents leads somewhere
+    assert swatches[0]["test-greedy"] == swatches[1]["test-greedy"]  # one colour per method, in every report
+    assert swatches[0]["random"] == swatches[1]["random"] and swatches[0]["random"] != swatches[0]["test-greedy"]
     assert injected is None and dialogs == []
     assert all(url.startswith(("file:", "data:")) for url in requests)  # self-contained: no network fetch
     assert (tmp_path / "report.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -385,3 +431,73 @@ def test_each_tasks_scale_is_read_back_from_its_own_rows() -> None:
     assert set(found) == {"ours", "authors"}  # a task whose rows all return the same tells nothing
     np.testing.assert_allclose(found["ours"], (-200.0, -119.5))
     np.testing.assert_allclose(found["authors"], (-200.0, -103.0))
+
+
+# Deuteranopia in linear RGB (Machado, Oliveira and Fernandes 2009, severity 1), the commonest colour-vision deficiency.
+DEUTERANOPIA = np.array(
+    [[0.367322, 0.860646, -0.227968], [0.280085, 0.672501, 0.047413], [-0.01182, 0.04294, 0.968881]]
+)
+
+
+def as_deuteranope_sees(color: str) -> np.ndarray:
+    srgb = np.array([int(color[i : i + 2], 16) for i in (1, 3, 5)]) / 255
+    linear = np.where(srgb <= 0.04045, srgb / 12.92, ((srgb + 0.055) / 1.055) ** 2.4)
+    seen = np.clip(DEUTERANOPIA @ linear, 0, 1)
+    return np.where(seen <= 0.0031308, 12.92 * seen, 1.055 * seen ** (1 / 2.4) - 0.055)
+
+
+def test_every_method_keeps_one_look_that_a_deuteranope_tells_from_the_others_of_its_line_style() -> None:
+    from benchmark.reporting.style import BUILTIN, style
+
+    looks = {name: style(name) for name in BUILTIN}
+    assert len({(look.color, look.linestyle) for look in looks.values()}) == len(looks)
+    for a in BUILTIN:
+        for b in BUILTIN:
+            if a < b and looks[a].linestyle == looks[b].linestyle:
+                seen = np.linalg.norm(as_deuteranope_sees(looks[a].color) - as_deuteranope_sees(looks[b].color))
+                assert seen > 0.25, (a, b)
+    seen = as_deuteranope_sees(looks["cbirl"].color) - as_deuteranope_sees(looks["gaifo-paper"].color)
+    assert np.linalg.norm(seen) > 0.5  # the paper's pair, far apart
+    assert style("cbirl*") == looks["cbirl"] and style("gaifo-paper†") == looks["gaifo-paper"]  # marks kept apart
+    assert style("cbirl[tau=0.5]").color == looks["cbirl"].color and style("cbirl[tau=0.5]") != looks["cbirl"]
+    assert style("my-plugin") == style("my-plugin") and style("my-plugin") not in looks.values()
+
+
+def test_the_summary_judges_cbirl_against_the_best_other_method_by_intervals() -> None:
+    from types import SimpleNamespace
+
+    from benchmark.reporting.summary import cbirl_against_best_other
+
+    def row(task: str, algorithm: str, iqm: float, seeds: int = 5) -> dict[str, object]:
+        return {"task": task, "algorithm": algorithm, "iqm": iqm, "iqm lo": iqm - 0.1, "iqm hi": iqm + 0.1,
+                "seeds": seeds, "privileged": False, "sees_more": False}  # fmt: skip
+
+    final = pd.DataFrame(
+        [
+            row("a", "cbirl", 0.9), row("a", "gaifo", 0.5), row("a", "bco", 0.2),  # ahead of gaifo, a's best other
+            row("b", "cbirl", 0.3), row("b", "bco", 0.8), row("b", "bc", 1.0) | {"privileged": True},  # behind
+            row("c", "cbirl", 0.6), row("c", "gaifo", 0.7),  # their intervals overlap
+            row("d", "cbirl", 0.9, seeds=3), row("d", "gaifo", 0.1),  # too few runs to judge
+            row("e", "gaifo", 0.4), row("e", "expert", 1.0),  # no cbirl
+        ]
+    )  # fmt: skip
+    assert cbirl_against_best_other(SimpleNamespace(final=final)) == (
+        "cbirl against the best other observation-only method of each task: ahead on 1, behind on 1, their 95% CIs "
+        "overlapping on 1 of 3 tasks; not judged on 1 (under 5 seeds a side)."
+    )
+
+
+def test_a_rows_settings_are_what_its_jobs_ran_with_beyond_the_algorithms_defaults() -> None:
+    from algorithms.common.sb3 import LearnerParams
+    from benchmark.suites.spec import spec_params
+
+    defaults = spec_params(LearnerParams())
+    tuned = defaults | {"learner": "DQN", "hyperparameters": {f"k{i}": i for i in range(5)}}
+    rows = pd.DataFrame({"task": ["t", "t", "t"], "algorithm": ["rl", "rl-dqn", "rl-dqn"], "job_id": ["a", "b", "c"]})
+    records = pd.DataFrame(
+        {
+            "job_id": ["a", "b", "c"],
+            "spec": [json.dumps({"algorithm": "rl", "params": p}) for p in (defaults, tuned, tuned)],
+        }
+    )
+    assert report.settings(rows, records) == {("t", "rl"): "", ("t", "rl-dqn"): 'hyperparameters: 5 set, learner="DQN"'}

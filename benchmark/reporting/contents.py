@@ -18,6 +18,8 @@ class Figure:
 
     stem: str
     caption: str
+    width: int = 0  # its natural width in pixels (the PNG's)
+    smallest_text: float = 0.0  # its smallest text in pixels, at its natural size
 
 
 class ReportError(Exception):
@@ -35,6 +37,11 @@ class Report:
     references: dict[str, tuple[float, float]]  # task -> the (random, expert) returns its rows were scaled with
     final: pd.DataFrame  # statistics.final_scores plus iqm, iqm lo, iqm hi, paper
     curves: pd.DataFrame  # statistics.learning_curves
+    seed_curves: pd.DataFrame  # task, algorithm, seed, step, score: each seed's mean scaled return per evaluation
+    runs: pd.DataFrame  # statistics.run_scores: task, algorithm, seed, score (each run's final score)
+    summary: list[str]  # the few lines the report opens with, generated from the data (summary.lines)
+    matrices: list[tuple[str, pd.DataFrame]]  # per subsample sweep: its name and the algorithm x rate IQM table
+    commit: str  # the checkout the report was rendered at
     aggregates: pd.DataFrame  # statistics.aggregates
     aggregate_tasks: list[str]
     aggregate_runs: int  # runs (seeds) per task behind each aggregate: the fewest any ranked algorithm has

@@ -22,27 +22,68 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from benchmark.reporting import claims, figures, paper, statistics
+from benchmark.plugin import registry
+from benchmark.provenance import git_state
+from benchmark.reporting import claims, figures, paper, statistics, summary
 from benchmark.reporting.contents import Report, ReportError
+from benchmark.reporting.style import is_reference, style
 from benchmark.results import shipped
 from benchmark.results.store import Store
+from benchmark.suites.spec import spec_params
+
+PAPER_NUMBERS = ("paper q25", "paper median", "paper q75", "ours q25", "ours median", "ours q75")
 
 
-def paper_columns(row: dict[str, Any], final_returns: np.ndarray) -> tuple[str, str]:
-    """For a final-score row that follows the paper's protocol: the authors' median [q25, q75] at the same step
-    (their scale), and ours on their scale ("?" where their references are unknown); else two empty cells."""
+def paper_numbers(row: dict[str, Any], final_returns: np.ndarray) -> list[float]:
+    """For a final-score row that follows the paper's protocol: the authors' q25, median and q75 at the same step
+    (their scale), and ours on their scale (NaN where their references are unknown); else six NaNs."""
     curve = paper.curve_of(row["algorithm"], row["domain"], row["trajectories"], row["subsample"])
     authors = paper.authors_at(curve, row["domain"], row["step"]) if curve else None
     if authors is None:
-        return "", ""
+        return [np.nan] * 6
     rescaled = paper.to_authors_scale(final_returns, row["domain"])
-    ours = "?" if rescaled is None else quantile_cell(rescaled)
-    return f"{authors[1]:.3f} [{authors[0]:.3f}, {authors[2]:.3f}]", ours
+    ours = [np.nan] * 3 if rescaled is None else list(np.quantile(rescaled, [0.25, 0.5, 0.75]))
+    return [*authors, *ours]
 
 
-def quantile_cell(values: np.ndarray) -> str:
-    q25, median, q75 = np.quantile(values, [0.25, 0.5, 0.75])
+def quantile_cell(q25: float, median: float, q75: float) -> str:
     return f"{median:.3f} [{q25:.3f}, {q75:.3f}]"
+
+
+def paper_cells(row: dict[str, Any]) -> tuple[str, str]:
+    """The paper's two columns of a final-score row: the authors' median [q25, q75], and ours on their scale ("?"
+    where their references are unknown); two empty cells where the row does not follow the paper."""
+    if row["paper median"] != row["paper median"]:  # NaN
+        return "", ""
+    ours = "?" if row["ours median"] != row["ours median"] else quantile_cell(*[row[k] for k in PAPER_NUMBERS[3:]])
+    return quantile_cell(*[row[k] for k in PAPER_NUMBERS[:3]]), ours
+
+
+def paper_columns(row: dict[str, Any], final_returns: np.ndarray) -> tuple[str, str]:
+    """The paper's two cells of a final-score row from its returns (paper_numbers, then paper_cells)."""
+    return paper_cells(dict(zip(PAPER_NUMBERS, paper_numbers(row, final_returns), strict=True)))
+
+
+def settings(rows: pd.DataFrame, records: pd.DataFrame) -> dict[tuple[str, str], str]:
+    """Per (task, algorithm): the parameters its jobs ran with that differ from its algorithm's defaults, as
+    `key=value` (a mapping of more than three entries as its count), so that rows sharing a label say what ran."""
+    specs = dict(zip(records["job_id"], records["spec"], strict=True)) if not records.empty else {}
+    found = {}
+    for (task, algorithm), job_id in rows.groupby(["task", "algorithm"])["job_id"].first().items():
+        if job_id not in specs:
+            continue
+        spec = json.loads(specs[job_id])
+        try:
+            defaults = spec_params(registry.get(spec["algorithm"]).Params())
+        except Exception:  # an algorithm not installed here, or Params with required fields: nothing to compare
+            continue
+        changed = [
+            f"{key}: {len(value)} set" if isinstance(value, dict) and len(value) > 3 else f"{key}={json.dumps(value)}"
+            for key, value in sorted(spec["params"].items())
+            if defaults.get(key, None) != value
+        ]
+        found[(task, algorithm)] = ", ".join(changed)
+    return found
 
 
 def build(
@@ -92,9 +133,15 @@ def build(
     final[["iqm", "iqm lo", "iqm hi"]] = [[float(v[0]) for v in estimates[key]] for key in keys]
     last = statistics.last_evaluation(rows)
     final_returns = {key: group["return"].to_numpy() for key, group in last.groupby(["task", "algorithm"])}
-    final[["paper", "ours on paper scale"]] = [
-        paper_columns(r, final_returns[(r["task"], r["algorithm"])]) for r in final.to_dict("records")
+    final[list(PAPER_NUMBERS)] = [
+        paper_numbers(r, final_returns[(r["task"], r["algorithm"])]) for r in final.to_dict("records")
     ]
+    final[["paper", "ours on paper scale"]] = [paper_cells(r) for r in final.to_dict("records")]
+    by_run = scores.sort_values("seed").groupby(["task", "algorithm"])["score"]
+    final["per seed"] = [" ".join(f"{s:.2f}" for s in by_run.get_group(key)) for key in keys]
+    final["at expert"] = [float(np.mean(by_run.get_group(key) >= statistics.THRESHOLD)) for key in keys]
+    changed = settings(rows, records)
+    final["settings"] = [changed.get(key, "") for key in keys]
     final["shown"] = [
         r["algorithm"] + ("*" if r["privileged"] else "") + ("†" if r["sees_more"] else "")
         for r in final.to_dict("records")
@@ -119,7 +166,7 @@ def build(
     equivalent = {job_id for job_id, status in code.items() if status == "equivalent"}
     failed = [] if records.empty else records[(records["status"] == "failed") & ~records["job_id"].isin(done)]
     settled = done | (set() if len(failed) == 0 else set(failed["job_id"]))
-    return Report(
+    built = Report(
         suite=", ".join(sorted(rows["suite"].unique())),
         results=str(results),
         rows=rows,
@@ -129,6 +176,11 @@ def build(
         references=scale_references(rows),
         final=final,
         curves=curves,
+        seed_curves=seed_curves(rows),
+        runs=scores,
+        summary=[],
+        matrices=sweep_matrices(final, sweeps),
+        commit=rendered_at(),
         aggregates=statistics.aggregates(matrices, reps, seed) if matrices else pd.DataFrame(),
         aggregate_tasks=tasks,
         aggregate_runs=min((len(m) for m in matrices.values()), default=0),
@@ -161,6 +213,8 @@ def build(
         reps=reps,
         seed=seed,
     )
+    built.summary = summary.lines(built)
+    return built
 
 
 def missing_jobs(missing: dict[str, Any], planned: dict[str, Any]) -> list[str]:
@@ -308,6 +362,36 @@ def sweep_areas(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFra
                 )
     table = pd.DataFrame(records, columns=["sweep", "algorithm", "area"])
     return table.pivot(index="algorithm", columns="sweep", values="area") if records else pd.DataFrame()
+
+
+def seed_curves(rows: pd.DataFrame) -> pd.DataFrame:
+    """Per task, algorithm, seed and evaluation step: the mean scaled return of that evaluation's episodes."""
+    grouped = rows.groupby(["task", "algorithm", "seed", "step"])["scaled_return"].mean()
+    return grouped.rename("score").reset_index()
+
+
+def sweep_matrices(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> list[tuple[str, pd.DataFrame]]:
+    """Per subsample sweep: its name and the algorithm x rate table of final IQMs (NaN where under MIN_RUNS_IQM
+    runs), learning methods first, best first by their mean over the rates."""
+    found = []
+    for sweep in (s for s in sweeps if s["axis"] == "subsample"):
+        names = {task: value for value, task in sweep["tasks"]}
+        rows = final[final["task"].isin(names)]
+        table = rows.assign(rate=rows["task"].map(names)).pivot(index="shown", columns="rate", values="iqm")
+        table = table.where(rows.pivot(index="shown", columns="task", values="seeds").rename(columns=names)
+                            >= statistics.MIN_RUNS_IQM)  # fmt: skip
+        references = [name for name in table.index if is_reference(name)]
+        learners = table.drop(index=references).mean(axis=1).sort_values(ascending=False).index
+        found.append((f"{sweep['domain']}, n{sweep['fixed']}", table.reindex([*learners, *sorted(references)])))
+    return found
+
+
+def rendered_at() -> str:
+    """The commit of this checkout, marked where its tracked files differ from it."""
+    state = git_state()
+    if state["commit"] is None:
+        return "an unknown commit (not a git checkout)"
+    return f"{str(state['commit'])[:12]}{' with uncommitted changes' if state['dirty'] else ''}"
 
 
 def sweep_limits(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> pd.DataFrame:
@@ -526,6 +610,10 @@ def render(report: Report, out: Path) -> list[Path]:
         out / "rows.parquet", index=False
     )
     report.figures = figures.draw(report, out / "figures")
+    drawn = {figure.stem for figure in report.figures}
+    for old in (out / "figures").glob("*.*"):  # an earlier render's figures that this one no longer draws
+        if old.suffix in (".png", ".svg") and old.stem not in drawn:
+            old.unlink()
     templates = resources.files("benchmark.reporting") / "templates"
     context = {
         "r": report,
@@ -544,6 +632,10 @@ def render(report: Report, out: Path) -> list[Path]:
         "steps": steps,
         "fewest_runs": claims.FEWEST_RUNS,
         "collapsed": claims.COLLAPSED,
+        "min_runs_iqm": statistics.MIN_RUNS_IQM,
+        "key_figures": key_figures(report),
+        "shade": shade,
+        "color": lambda algorithm: style(algorithm).color,
     }
     written = []
     for name, autoescape in (("report.md", False), ("report.html", True)):
@@ -554,11 +646,63 @@ def render(report: Report, out: Path) -> list[Path]:
             "cell": markdown_cell,
             "jobs": lambda count: plural(count, "job"),
             "png_data": lambda stem: png_data(out, stem),
+            "intervals": unbroken_intervals,
         }
         text = env.from_string(templates.joinpath(f"{name}.j2").read_text()).render(context)
-        (out / name).write_text(text)
+        (out / name).write_text(with_contents(text, html=autoescape))
         written.append(out / name)
     return written
+
+
+def key_figures(report: Report) -> list[str]:
+    """The figures a report opens with, the one that answers its question: the sweeps' small multiples where its
+    tasks sweep the demonstrations, else ours against the paper where rows follow it, else every task's final
+    scores."""
+    stems = [figure.stem for figure in report.figures]
+    for prefix in ("sweep-", "paper-vs-authors"):
+        if chosen := [stem for stem in stems if stem.startswith(prefix)]:
+            return chosen
+    return [stem for stem in stems if stem == "final-scores"]
+
+
+def shade(value: float) -> str:
+    """A matrix cell's CSS background: white at 0 (or below), the palette's blue at 1 (or above)."""
+    if value != value:  # NaN: no IQM
+        return ""
+    alpha = min(max(float(value), 0.0), 1.0) * 0.55
+    return f"background: rgba(0, 114, 178, {alpha:.2f})"
+
+
+def anchor(title: str) -> str:
+    """GitHub's anchor of a markdown heading: lower case, punctuation dropped, spaces as hyphens."""
+    return re.sub(r"[^\w\- ]", "", title.lower()).replace(" ", "-")
+
+
+def with_contents(text: str, html: bool) -> str:
+    """The report with a table of contents in place of its <!--contents--> mark: a link to every section (an id on
+    each HTML heading) and, in HTML, to every figure."""
+    if html:
+        sections = re.findall(r"<h2>([^<]+)</h2>", text)
+        text = re.sub(
+            r"<h2>([^<]+)</h2>", lambda m: f'<h2 id="{anchor(html_text(m.group(1)))}">{m.group(1)}</h2>', text
+        )
+        figures_shown = re.findall(r'<figure id="(fig-[^"]+)">.*?<figcaption>([^<(]+)', text)
+        items = [f'<li><a href="#{anchor(html_text(title))}">{title}</a></li>' for title in sections]
+        items += [f'<li><a href="#{stem}">figure: {stem.removeprefix("fig-")}</a></li>' for stem, _ in figures_shown]
+        block = '<nav class="toc"><strong>Contents</strong>\n<ul>\n' + "\n".join(items) + "\n</ul></nav>"
+    else:
+        sections = re.findall(r"^## (.+)$", text, flags=re.MULTILINE)
+        block = "Contents: " + " · ".join(f"[{title}](#{anchor(title)})" for title in sections)
+    return text.replace("<!--contents-->", block, 1)
+
+
+def unbroken_intervals(text: str) -> str:
+    """Spaces inside [lo, hi] made non-breaking, so that a wrapped line never splits an interval."""
+    return re.sub(r"\[[^\]]*\]", lambda match: match.group(0).replace(" ", "\u00a0"), str(text))
+
+
+def html_text(escaped: str) -> str:
+    return html.unescape(escaped)
 
 
 def png_data(out: Path, stem: str) -> str:
