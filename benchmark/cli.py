@@ -40,7 +40,7 @@ USER_ERRORS = (
     ExecutorError,
     TuningError,
 )
-# Exit statuses, one meaning each (the README's command-line reference lists them).
+# Exit statuses, one meaning each (docs/cli.md lists them).
 EXIT_FAILED = 1  # a job failed (bench run); jobs failed, missing or stale (bench status); a regression (compare)
 EXIT_REFUSED = 2  # the input was refused: a suite, a flag, an unknown algorithm, a missing file
 EXIT_RESULTS_UNUSABLE = 3  # the results folder cannot be written, or another run holds it

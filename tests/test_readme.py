@@ -1,10 +1,12 @@
-"""The README's plugin examples are real code: the observation-only one installs as a package from the README's
-own text, passes `bench check`, learns and is recorded with its version; the privileged one registers and runs."""
+"""The tutorial (docs/writing-an-algorithm.md) is real code: its observation-only plugin installs as a package from
+the page's own text, passes `bench check`, learns and is recorded with its version; its privileged one registers and
+runs; every `bench` command it shows parses, and the suite it writes validates with the plugin installed."""
 
 from __future__ import annotations
 
 import importlib
 import re
+import shlex
 import subprocess
 import sys
 from pathlib import Path
@@ -20,18 +22,18 @@ from benchmark.results.store import Store
 from benchmark.suites.spec import BUILTIN_SUITES, load_suite
 from tests.conftest import quiet
 
-README = Path(__file__).resolve().parent.parent / "README.md"
+TUTORIAL = Path(__file__).resolve().parent.parent / "docs" / "writing-an-algorithm.md"
 
 
 def package_files(text: str) -> dict[str, str]:
-    """The README's code blocks whose first line names a file of the example package: `# my-lfo/...`."""
+    """The tutorial's code blocks whose first line names a file of the example package: `# my-lfo/...`."""
     blocks = re.findall(r"```(?:python|toml)\n# (my-lfo/\S+)\n(.*?)```", text, re.DOTALL)
     return dict(blocks)
 
 
 @pytest.fixture
 def installed_example(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
-    files = package_files(README.read_text())
+    files = package_files(TUTORIAL.read_text())
     assert set(files) == {"my-lfo/pyproject.toml", "my-lfo/my_lfo/__init__.py", "my-lfo/my_lfo/progress.py"}
     for name, body in files.items():
         (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
@@ -75,7 +77,7 @@ algorithms:
 
 
 def test_the_privileged_example_registers_and_imitates(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    blocks = re.findall(r"```python\n(.*?)```", README.read_text(), re.DOTALL)
+    blocks = re.findall(r"```python\n(.*?)```", TUTORIAL.read_text(), re.DOTALL)
     example = next(b for b in blocks if '@register("nearest")' in b)
     (tmp_path / "readme_example.py").write_text(example)  # a module, as a user's would be: its job imports it
     monkeypatch.syspath_prepend(str(tmp_path))
@@ -96,3 +98,30 @@ def test_every_builtin_suite_is_valid() -> None:
     assert "smoke" in {s.stem for s in suites}
     for path in suites:
         assert load_suite(path).jobs
+
+
+def shell_lines(text: str) -> list[str]:
+    """The commands of the tutorial's shell blocks (fences without a language), comments dropped."""
+    found, fence = [], None
+    for line in text.splitlines():
+        if line.startswith("```"):
+            fence = line.removeprefix("```") if fence is None else None
+        elif fence == "" and line.strip() and not line.startswith("#"):
+            found.append(line)
+    return found
+
+
+def test_every_command_of_the_tutorial_parses_and_its_suite_validates(
+    installed_example: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from benchmark.cli import _parser, main
+
+    lines = shell_lines(TUTORIAL.read_text())
+    commands = [shlex.split(line, comments=True) for line in lines if line.startswith(".venv/bin/bench ")]
+    assert {c[1] for c in commands} >= {"check", "list", "run", "report"}
+    for command in commands:
+        _parser().parse_args(command[1:])  # exits (SystemExit) on a flag the command line does not have
+    (printf,) = [line for line in lines if line.startswith("printf ")]
+    monkeypatch.chdir(installed_example)
+    subprocess.run(printf, shell=True, check=True)  # writes mine.yaml, as the tutorial does
+    assert main(["validate", "mine.yaml"]) == 0  # like: cbirl-paper-fast, with the installed my-progress

@@ -1,6 +1,6 @@
 """Building stable-baselines3 learners from a suite's typed parameters, and checkpointing them.
 
-The supported helpers for plugins (documented in algorithms/README.md): `LearnerParams`, `make_vec_env`,
+The supported helpers for plugins (documented in docs/plugin-api.md): `LearnerParams`, `make_vec_env`,
 `make_learner`, `learn_rest`, `learner_state`, `load_learner_state`.
 """
 

@@ -55,7 +55,7 @@ def _ignore(name: str, value: float) -> None:
 
 @dataclass(frozen=True)
 class TrainingContext:
-    """Everything an algorithm gets for one job (algorithms/README.md describes each field)."""
+    """Everything an algorithm gets for one job (docs/plugin-api.md describes each field)."""
 
     make_env: Callable[[], gym.Env]
     """A new training env of the task: fixed horizon, reward NaN and info empty (unless declared), every step

@@ -1,5 +1,5 @@
 # PPO's stability on the fixed-horizon acrobot: with the authors' single env and 256-step rollouts both rl and cbirl
-# collapse to -500 now and then (see the README); 4 envs, i.e. 1024 steps per update, keep them stable.
+# collapse to -500 now and then (see docs/findings.md); 4 envs, i.e. 1024 steps per update, keep them stable.
 name: cbirl-acrobot-stability
 seeds: 3
 evaluation: {every: 10000, episodes: 20}

@@ -1,4 +1,4 @@
-# The paper's two fast domains in the faithful mode: the settings of the authors' experiments code (README,
+# The paper's two fast domains in the faithful mode: the settings of the authors' experiments code (docs/paper.md,
 # "Deviations"), on demonstrations of the authors' own trained experts, one expert trajectory, every 10th state, 5
 # seeds, 20 evaluation episodes every 10,000 steps, every algorithm evaluated by its deterministic policy. The
 # paper's CB-IRL reached a final median scaled return of 0.948 (mountain-car) and 0.975 (acrobot) on its scale, its

@@ -1,5 +1,5 @@
 # The paper, reproduced: its four domains at its budgets in the faithful mode (the settings of the authors'
-# experiments code; README, "Deviations"), on demonstrations of the authors' own trained experts, one expert
+# experiments code; docs/paper.md, "Deviations"), on demonstrations of the authors' own trained experts, one expert
 # trajectory, every 10th state, 20 evaluation episodes every 10,000 steps, 5 seeds of every algorithm (seed s
 # imitates trajectory s, whatever the algorithm), every algorithm evaluated by its deterministic policy. Every
 # learner-based baseline uses CB-IRL's learner and hyperparameters of the domain (shared policy/value layers of
@@ -21,7 +21,7 @@ tasks:
      expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
 algorithms:
   cbirl:
-    # reset_progress: zero is the authors' clean code's; their experiments code's is first-step (README,
+    # reset_progress: zero is the authors' clean code's; their experiments code's is first-step (docs/paper.md,
     # Deviations). They differ only where alpha is 1: lunar-lander and half-cheetah-discrete use first-step, the
     # fast domains keep zero (the same rewards at alpha 0, and their jobs' ids)
     params: {mu: -0.1, hidden_size: 256, reward_scale: experiments, reset_progress: zero}

@@ -1,6 +1,6 @@
 # Each observation-only method in its own favourable regime, to show that it learns somewhere (issue 42): ten expert
 # trajectories at every state (the most the datasets give), twice the paper's budgets, 5 seeds, on the paper's two
-# fast domains. A method still at the random policy here is investigated for a bug (README, "Baselines that do not
+# fast domains. A method still at the random policy here is investigated for a bug (docs/findings.md, "Baselines that do not
 # learn"). Every learner-based method uses CB-IRL's learner and hyperparameters of the domain, as in the paper suites.
 # 100 jobs, about 5 CPU-hours by `bench validate sanity` (its estimate scales the paper suites' measured costs).
 name: sanity
