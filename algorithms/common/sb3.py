@@ -295,7 +295,7 @@ def make_learner(
         hyperparameters.setdefault("rollout_buffer_class", CopyingRolloutBuffer)
         cls = {"PPO": LeanPPO, "A2C": LeanA2C}[params.learner]
     # torch.distributions' argument checks only raise on invalid input and change no value: the same arithmetic,
-    # some 10% faster for SB3's own policies (PPO on Pendulum, paired runs); the lean policy never builds one.
+    # some 10% faster for SB3's own policies (tests/benchmarks/distribution_checks.py); the lean policy builds none.
     torch.distributions.Distribution.set_default_validate_args(False)
     model = cls(policy, env, seed=seed, device="cpu", verbose=0, **hyperparameters)
     if log is not None:
