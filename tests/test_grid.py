@@ -86,7 +86,7 @@ def test_the_report_draws_score_against_each_sweep_and_tabulates_its_area(tmp_pa
     from tests.conftest import quiet
 
     text = GRID.replace("{trajectories: [1, 5], subsample: [1, 10]}", "{trajectories: [1, 3], subsample: [1, 5, 10]}")
-    text = text.split("algorithms:")[0] + "algorithms:\n  random: {}\n  expert: {}\n"
+    text = text.split("algorithms:")[0] + "algorithms:\n  random: {}\n  expert: {}\n  flat: {algorithm: random}\n"
     run_suite(suite(tmp_path, text), tmp_path / "out", executor="serial", console=quiet())
     built = report.build(tmp_path / "out", reps=50, generated="fixed")
     assert sorted((s["axis"], s["fixed"], [v for v, _ in s["tasks"]]) for s in built.sweeps) == [
@@ -99,7 +99,10 @@ def test_the_report_draws_score_against_each_sweep_and_tabulates_its_area(tmp_pa
     text = (tmp_path / "rendered" / "report.md").read_text()
     assert "## Robustness: sparser and fewer demonstrations" in text
     section = text.split("## Robustness")[1].split("\n## ")[0]
-    assert "(figures/sweep-mountain-car-subsample-1.png)" in section and "| expert\\* | 1." in section  # its area
+    opening = text.split("Contents: ")[0]  # the sweeps' small multiples answer the report's question: they open it
+    assert "(figures/sweep-mountain-car-subsample-1.png)" in opening and "Its figures open this report." in section
+    assert "| expert\\* | 1." in section  # its area
+    assert "| flat | 0.00 | 0.00 | 0.00 |" in opening  # the algorithm-by-rate matrix of IQMs
     assert "Where each method stops learning" in section and "| mountain-car, n1 | mountain-car, n3 |" in section
     assert "| expert\\* | all | all |" in section and "| random | none | none |" in section
 

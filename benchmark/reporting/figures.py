@@ -236,6 +236,8 @@ def sweep_figure(plt: Any, report: Report, sweep: dict[str, Any], save: Any) -> 
     names = [task for _, task in sweep["tasks"]]
     final = report.final[report.final["task"].isin(names)]
     methods = sorted({a for a in final["algorithm"] if not is_reference(a)}, key=lambda a: (a != "cbirl", a))
+    if not methods:  # references alone: the sweep's tables say it
+        return
     fig, axes, columns = grid(plt, len(methods), 2.9, 2.1, sharex=True, sharey=True)
     subsample = sweep["axis"] == "subsample"
     positions = values if subsample else list(range(len(values)))  # trajectories: categories, not a scale

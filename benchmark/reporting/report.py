@@ -371,15 +371,14 @@ def seed_curves(rows: pd.DataFrame) -> pd.DataFrame:
 
 
 def sweep_matrices(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> list[tuple[str, pd.DataFrame]]:
-    """Per subsample sweep: its name and the algorithm x rate table of final IQMs (NaN where under MIN_RUNS_IQM
-    runs), learning methods first, best first by their mean over the rates."""
+    """Per subsample sweep: its name and the algorithm x rate table of final IQMs (the mean under MIN_RUNS_IQM
+    runs, as the final table's; NaN where a method did not run), learning methods first, best first by their mean
+    over the rates."""
     found = []
     for sweep in (s for s in sweeps if s["axis"] == "subsample"):
         names = {task: value for value, task in sweep["tasks"]}
         rows = final[final["task"].isin(names)]
         table = rows.assign(rate=rows["task"].map(names)).pivot(index="shown", columns="rate", values="iqm")
-        table = table.where(rows.pivot(index="shown", columns="task", values="seeds").rename(columns=names)
-                            >= statistics.MIN_RUNS_IQM)  # fmt: skip
         references = [name for name in table.index if is_reference(name)]
         learners = table.drop(index=references).mean(axis=1).sort_values(ascending=False).index
         found.append((f"{sweep['domain']}, n{sweep['fixed']}", table.reindex([*learners, *sorted(references)])))
