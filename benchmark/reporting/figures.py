@@ -137,6 +137,12 @@ def reference_lines(ax: Any, report: Report, tasks: list[str], vertical: bool = 
         draw_line(level, color=look.color, ls=look.linestyle, lw=1.0, label=shown(report, str(algorithm)))
 
 
+def reference_handles(plt: Any, report: Report, algorithms: Any) -> list[Any]:
+    """Legend entries for the references among `algorithms`, drawn as reference_lines draws them."""
+    names = sorted(n for n in set(algorithms) if is_reference(n))
+    return [plt.Line2D([], [], color=style(n).color, ls=style(n).linestyle, label=shown(report, n)) for n in names]
+
+
 def final_scores_figure(plt: Any, report: Report, save: Any) -> None:
     """Per task: each learning method's per-seed final scores (dots) and IQM with its 95% interval (bar), from
     best to worst; references as vertical lines."""
@@ -167,11 +173,7 @@ def final_scores_figure(plt: Any, report: Report, save: Any) -> None:
             [], [], color="black", marker="|", ls="", ms=10, label=f"IQM (the mean under {statistics.MIN_RUNS_IQM})"
         ),
     ]
-    handles += [
-        plt.Line2D([], [], color=style(n).color, ls=style(n).linestyle, label=shown(report, n))
-        for n in sorted(set(report.final["algorithm"]))
-        if is_reference(n)
-    ]
+    handles += reference_handles(plt, report, report.final["algorithm"])
     fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4), frameon=False)
     caption = (
         "Final scores: per task, each method's seeds (dots) and its interquartile mean with its 95% bootstrap CI; "
@@ -276,11 +278,7 @@ def sweep_figure(plt: Any, report: Report, sweep: dict[str, Any], save: Any) -> 
             [], [], color="0.4", marker="o", lw=1.6, label=f"IQM, 95% CI ({statistics.MIN_RUNS_INTERVAL}+ seeds)"
         ),
     ]
-    handles += [
-        plt.Line2D([], [], color=style(n).color, ls=style(n).linestyle, label=shown(report, n))
-        for n in sorted(set(final["algorithm"]))
-        if is_reference(n)
-    ]
+    handles += reference_handles(plt, report, final["algorithm"])
     fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), frameon=False)
     trajectories = sweep["fixed"]
     fixed = (
@@ -335,11 +333,7 @@ def learning_curves(plt: Any, report: Report, task: str, save: Any) -> None:
         plt.Line2D([], [], color="0.4", lw=0.7, alpha=0.5, label="one seed (mean of its episodes)"),
         plt.Line2D([], [], color="0.4", lw=2.0, label="median over all episodes of all seeds"),
     ]
-    handles += [
-        plt.Line2D([], [], color=style(n).color, ls=style(n).linestyle, label=shown(report, n))
-        for n in sorted(set(curves["algorithm"]))
-        if is_reference(n)
-    ]
+    handles += reference_handles(plt, report, curves["algorithm"])
     note = ""
     if authors_shown:
         handles.append(plt.Line2D([], [], color=AUTHORS.color, marker=AUTHORS.marker, lw=0.9, label="the authors'"))
