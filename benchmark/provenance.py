@@ -85,6 +85,7 @@ HARNESS_MODULES = (
     "benchmark.data.experts",
     "benchmark.execution.checkpoints",
     "benchmark.execution.sandbox",  # carries every action and observation between the algorithm and the harness
+    "benchmark.execution.forkserver",  # gives the algorithm's process its environment, directory and CPUs
 )
 HARNESS_DATA = ("benchmark/data/half_cheetah_actions.json",)
 

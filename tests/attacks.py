@@ -169,3 +169,46 @@ class ImportsDynamically(Attack):
         import importlib
 
         importlib.import_module("tests.toy_envs")
+
+
+@register("attack-reach-the-fork-server")
+class ReachesTheForkServer(Attack):
+    """Looks among its descriptors for a socket (the fork server's, which would start a process without the guard)
+    and asks each for a process."""
+
+    def attack(self, env: Any) -> None:
+        import socket
+        import stat
+
+        sockets = started = 0
+        for name in os.listdir("/proc/self/fd"):
+            with contextlib.suppress(OSError):
+                if stat.S_ISSOCK(os.fstat(int(name)).st_mode):
+                    sockets += 1
+                    with socket.socket(fileno=os.dup(int(name))) as server:
+                        server.settimeout(2)
+                        server.send(bytes(9) + b"{}")
+                        started += bool(server.recv(9))
+        self.context.log("sockets", sockets)
+        self.context.log("started", started)
+
+
+@register("test-describe-its-process")
+class DescribesItsProcess(Algorithm):
+    """Not an attack: fails with what its process sees (environment, directory, CPUs, standard streams) as JSON."""
+
+    def learn(self) -> None:
+        import json
+        import tempfile
+
+        seen = {
+            "probe": os.environ.get("PROBE_VALUE"),
+            "tmpdir": tempfile.gettempdir(),
+            "cwd": os.getcwd(),
+            "cpus": sorted(os.sched_getaffinity(0)),
+            "stdout": os.fstat(1).st_ino,
+        }
+        raise RuntimeError(json.dumps(seen))
+
+    def predict(self, observations: np.ndarray) -> np.ndarray:
+        return np.zeros(len(observations), dtype=np.int64)

@@ -173,7 +173,10 @@ def preload() -> None:
     """Import what every job needs once per worker, not within the first job's time limit."""
     import stable_baselines3  # noqa: F401
 
+    from benchmark.execution import sandbox
+
     registry.get("random")  # imports algorithms.references
+    sandbox.fork_server()  # started here, so that its imports are not timed as the first job's
 
 
 def _init_worker(driver_pid: int) -> None:

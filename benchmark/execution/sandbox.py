@@ -5,7 +5,7 @@ algorithm, builds it from its task's observation-only view (demonstrations, spac
 through proxies of the harness's training envs; the harness asks it for actions with observations only. Its audit
 hook (benchmark.execution.guard) is installed before any plugin code is imported.
 
-    parent                                  child (python -m benchmark.execution.sandbox READ_FD WRITE_FD)
+    parent                                  child (forked by benchmark.execution.forkserver: child_main)
     SETUP ---------------------------------> seed, guard, import the plugin, build it
           <--------------------------------- MAKE_ENV / RESET / STEP / CLOSE / EXPERT   (requests, answered)
           <--------------------------------- LOG / VIOLATION                          (one-way)
@@ -41,6 +41,7 @@ from typing import Any
 import numpy as np
 import torch
 
+from benchmark.execution import forkserver
 from benchmark.execution.guard import ProtocolViolation
 
 # Opcodes. Child -> parent:
@@ -312,6 +313,19 @@ def seed_everything(seed: int) -> None:
 
 # ------------------------------------------------------------------------------------------------ the parent's side
 
+# What every job's child imports before the plugin: its fork server imports them once.
+CHILD_PRELOAD = (
+    "stable_baselines3",
+    "benchmark.provenance",
+    "benchmark.execution.checkpoints",
+    "benchmark.plugin.registry",
+)
+
+
+def fork_server() -> forkserver.ForkServer:
+    """This process's fork server of job children (benchmark.execution.forkserver), started on first use."""
+    return forkserver.shared(f"{__name__}:child_main", (__name__, *CHILD_PRELOAD))
+
 
 class Sandbox:
     """The child process of one job, seen from the harness.
@@ -333,14 +347,15 @@ class Sandbox:
         self.code: dict[str, str | None] | None = None  # the fingerprint of the code the child ran (its own imports)
         from_parent, to_child = os.pipe()
         from_child, to_parent = os.pipe()
-        self.process = subprocess.Popen(
-            [sys.executable, "-m", "benchmark.execution.sandbox", str(from_parent), str(to_parent)],
-            pass_fds=(from_parent, to_parent),
-            env={**os.environ, **(environment or {})},
-        )
-        os.close(from_parent)
-        os.close(to_parent)
         self.channel = Channel(from_child, to_child)
+        try:
+            self.process = fork_server().start(from_parent, to_parent, environment or {})
+        except BaseException:  # a timeout or Ctrl-C while it starts: the child, if any, is the server's to end
+            self.channel.close()
+            raise
+        finally:
+            os.close(from_parent)
+            os.close(to_parent)
         self.channel.send_object(SETUP, setup)
 
     def _next(self) -> tuple[int, bytes]:
@@ -350,8 +365,9 @@ class Sandbox:
                 op, payload = self.channel.recv()
             except EOFError:
                 code = self.process.wait()
+                status = "unknown: its fork server ended" if code is None else code
                 raise ChildFailed(
-                    f"AlgorithmDied: the algorithm's process ended without a word (exit status {code})", ""
+                    f"AlgorithmDied: the algorithm's process ended without a word (exit status {status})", ""
                 ) from None
             if op == LOG:
                 (value,) = LOG_VALUE.unpack_from(payload)
@@ -398,21 +414,16 @@ class Sandbox:
     def close(self) -> None:
         """Let the child exit (or kill it, if it does not within a few seconds) and close the channel."""
         try:
-            if self.process.poll() is None:
+            if self.process.running():
                 self.channel.send(FINISH)
                 self.process.wait(timeout=5)
         except (OSError, subprocess.TimeoutExpired):
             pass
         finally:
-            if self.process.poll() is None:
-                self.process.kill()
-                self.process.wait()
-            self.channel.close()
+            self.kill()
 
     def kill(self) -> None:
-        if self.process.poll() is None:
-            self.process.kill()
-            self.process.wait()
+        self.process.kill()
         self.channel.close()
 
 
@@ -615,7 +626,3 @@ def child_main(read_fd: int, write_fd: int) -> None:
             channel.send(ERROR, f"{type(error).__name__}: {error}\0{traceback.format_exc()}".encode())
         os._exit(1)
     os._exit(0)  # no interpreter teardown: nothing of the plugin's runs after the job
-
-
-if __name__ == "__main__":
-    child_main(int(sys.argv[1]), int(sys.argv[2]))
