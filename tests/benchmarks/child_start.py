@@ -24,8 +24,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--rounds", type=int, default=5)
     rounds = parser.parse_args().rounds
-    imports = "; ".join(f"import {module}" for module in (sandbox.__name__, *sandbox.CHILD_PRELOAD))
-    server = forkserver.ForkServer("tests.benchmarks.child_start:exit_at_once", (sandbox.__name__, *sandbox.CHILD_PRELOAD))
+    preload = (sandbox.__name__, *sandbox.CHILD_PRELOAD)
+    imports = "; ".join(f"import {module}" for module in preload)
+    server = forkserver.ForkServer("tests.benchmarks.child_start:exit_at_once", preload)
     fresh, forked = [], []
     for _ in range(rounds):
         clock = time.perf_counter()
