@@ -20,6 +20,7 @@ socket's end of file), and its children end with it (sandbox's orphan check).
 
 from __future__ import annotations
 
+import atexit
 import contextlib
 import importlib
 import json
@@ -180,10 +181,16 @@ def shared(target: str, preload: tuple[str, ...] = ()) -> ForkServer:
     working directory (a test that changes either gets a new one)."""
     global _server
     if _server is None or not _server.alive() or _server.key != (_context(), target, preload):
-        if _server is not None and _server.key[0][0] == os.getpid():
-            _server.close()
+        _close_own_server()
         _server = ForkServer(target, preload)
     return _server
+
+
+@atexit.register
+def _close_own_server() -> None:
+    """Close this process's server (not one a parent of a fork started: that one is its parent's)."""
+    if _server is not None and _server.key[0][0] == os.getpid():
+        _server.close()
 
 
 # ------------------------------------------------------------------------------------------------ the server's side
