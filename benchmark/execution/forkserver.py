@@ -151,7 +151,8 @@ class ForkServer:
         return True
 
     def close(self) -> None:
-        """End the server (it exits at its socket's end of file) and forget its children's statuses."""
+        """End the server (it exits at its socket's end of file); its children not yet reported are of unknown status
+        (None): they end with it."""
         if self.socket.fileno() >= 0:
             self.socket.close()
             with contextlib.suppress(subprocess.TimeoutExpired):
