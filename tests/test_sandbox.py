@@ -137,40 +137,22 @@ def test_the_harness_header_table_stays_bounded_whatever_shapes_the_child_sends(
     assert len(sandbox._DECODED) <= sandbox._HEADERS_KEPT and len(sandbox._ENCODED) <= sandbox._HEADERS_KEPT
 
 
-def unclaimed_cpus() -> set[int]:
-    """The CPUs of this process that no job of this machine has claimed (a long run beside the tests holds one)."""
-    import fcntl
-
-    from benchmark.execution import sandbox
-
-    free = set()
-    for cpu in os.sched_getaffinity(0):
-        try:
-            fd = os.open(sandbox.CPU_CLAIMS / str(cpu), os.O_CREAT | os.O_RDWR, 0o600)
-        except OSError:
-            return set()
-        try:
-            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            free.add(cpu)
-        except OSError:
-            pass
-        finally:
-            os.close(fd)
-    return free
-
-
 @pytest.mark.skipif(not hasattr(os, "sched_setaffinity") or len(os.sched_getaffinity(0)) < 2, reason="one CPU")
-def test_a_job_and_its_child_share_one_cpu_that_no_other_job_holds() -> None:
+def test_a_job_and_its_child_share_one_cpu_that_no_other_job_holds(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     import subprocess
     import sys
 
     from benchmark.execution import sandbox
 
-    if len(unclaimed_cpus()) < 2:
-        pytest.skip("other jobs on this machine hold all but one CPU")
+    # Claims of their own: the jobs of a run beside the tests, or of a test in another pytest worker, hold CPUs too.
+    claims = tmp_path / "claims"
+    monkeypatch.setattr(sandbox, "CPU_CLAIMS", claims)
     allowed = os.sched_getaffinity(0)
     holding = (
-        "import os, sys; from benchmark.execution import sandbox\n"
+        "import os, sys, pathlib; from benchmark.execution import sandbox\n"
+        f"sandbox.CPU_CLAIMS = pathlib.Path({str(claims)!r})\n"
         "with sandbox.one_cpu():\n print(*os.sched_getaffinity(0), flush=True); sys.stdin.read()"
     )
     other_job = subprocess.Popen(
