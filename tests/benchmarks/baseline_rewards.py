@@ -1,12 +1,14 @@
 """Does a baseline's reward, built from a task's demonstrations, pay more along the expert's behaviour than along a
 random policy's? Replays held-out expert trajectories (dataset trajectories 10-19) and ten random-policy episodes
 through `pwil`'s and `density`'s own reward code (no learning) and prints each side's mean return, discounted return
-(gamma 0.99), length and mean step reward:
+(gamma 0.99), length and mean step reward; and, where the episode ends at the goal, the same expert trajectories with
+their last state cut off, swung back and forth over their own states until the horizon (a learner that follows the
+expert but never finishes):
 
     OMP_NUM_THREADS=1 python -m tests.benchmarks.baseline_rewards DOMAIN TRAJECTORIES SUBSAMPLE
 
-A reward under which the random episodes' discounted return is as high as the expert's cannot teach the expert's
-behaviour, whatever the learner (README, "Baselines that do not learn").
+A reward under which the random episodes' (or the loitering ones') discounted return is as high as the expert's
+cannot teach the expert's behaviour, whatever the learner (docs/findings.md, "Baselines that do not learn").
 """
 
 from __future__ import annotations
@@ -54,6 +56,13 @@ def random_episode(domain: object, seed: int) -> np.ndarray:
     return np.array(states)
 
 
+def loitering(states: np.ndarray, horizon: int) -> np.ndarray:
+    """The expert's states without the goal, then back and forth over them, horizon + 1 states, never terminating."""
+    kept = states[:-1]
+    swing = np.concatenate([kept, kept[-2:0:-1]]) if len(kept) > 2 else kept
+    return np.resize(swing, (horizon + 1, *states.shape[1:]))  # np.resize repeats the swing to the length
+
+
 def returns(make_venv: Callable[[np.ndarray], VecEnv], episodes: list[np.ndarray]) -> np.ndarray:
     """Per episode: return, discounted return, steps, mean step reward."""
     out = []
@@ -84,6 +93,7 @@ def main() -> int:
     recorded = data.array("observations")
     expert = [recorded[i][: datasets.episode_end(recorded[i]) + 1] for i in range(10, 20)]
     randoms = [random_episode(domain, 100 + seed) for seed in range(10)]
+    loiterers = [loitering(states, horizon) for states in expert if len(states) - 1 < horizon]
 
     def replay(states: np.ndarray, stride: int = 0) -> VecEnv:
         env = Replay(states, horizon, reference)
@@ -101,11 +111,14 @@ def main() -> int:
     )
     print(f"{args.domain}, {args.trajectories} trajectories, every {args.subsample}. state:")
     for name, make_venv in rewards.items():
-        e, r = returns(make_venv, expert).mean(axis=0), returns(make_venv, randoms).mean(axis=0)
-        print(
-            f"  {name}: expert {e[0]:.1f} (discounted {e[1]:.1f}, {e[2]:.0f} steps, {e[3]:.3f} a step); "
-            f"random {r[0]:.1f} (discounted {r[1]:.1f}, {r[2]:.0f} steps, {r[3]:.3f} a step)"
-        )
+        sides = {"expert": expert, "random": randoms, "loitering": loiterers}
+        shown = [
+            f"{side} {m[0]:.1f} (discounted {m[1]:.1f}, {m[2]:.0f} steps, {m[3]:.3f} a step)"
+            for side, episodes in sides.items()
+            if episodes
+            for m in [returns(make_venv, episodes).mean(axis=0)]
+        ]
+        print(f"  {name}: " + "; ".join(shown))
     return 0
 
 
