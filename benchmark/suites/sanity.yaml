@@ -2,15 +2,21 @@
 # trajectories at every state (the most the datasets give), twice the paper's budgets, 5 seeds, on the paper's two
 # fast domains. A method still at the random policy here is investigated for a bug (docs/findings.md, "Baselines that do not
 # learn"). Every learner-based method uses CB-IRL's learner and hyperparameters of the domain, as in the paper suites.
-# 100 jobs, about 5 CPU-hours by `bench validate sanity` (its estimate scales the paper suites' measured costs).
+# `pwil` runs on the fixed horizon too (tasks 2 and 3): where the episode ends at the goal its positive reward does
+# not pay for finishing (docs/findings.md), so its favourable regime is the one that pays the expert's frozen goal.
+# 110 jobs; `bench validate sanity` estimates 5.4 CPU-hours for the 100 its cost tables cover (it scales the paper
+# suites' measured costs), but the jobs run so far took 145-700 s each here, some 15 CPU-hours for all 110.
 name: sanity
 seeds: 5
 evaluation: {every: 20000, episodes: 20}
 tasks:
   - {domain: mountain-car, budget: 200000, episode_end: termination, demonstrations: {trajectories: 10, subsample: 1}}
   - {domain: acrobot, budget: 120000, episode_end: termination, demonstrations: {trajectories: 10, subsample: 1}}
+  - {domain: mountain-car, budget: 200000, demonstrations: {trajectories: 10, subsample: 1}}
+  - {domain: acrobot, budget: 120000, demonstrations: {trajectories: 10, subsample: 1}}
 algorithms:
   cbirl:
+    tasks: &ends-at-the-goal [0, 1]
     params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100}
     per_domain:
       mountain-car:
@@ -41,19 +47,24 @@ algorithms:
         learner: PPO
         hyperparameters: &acrobot-ppo {n_steps: 256, gamma: 0.99, gae_lambda: 0.94, n_epochs: 4, ent_coef: 0.0}
   nearest-progress:
+    tasks: *ends-at-the-goal
     per_domain: &learners
       mountain-car: {learner: DQN, hyperparameters: *mountain-car-dqn}
       acrobot: {learner: PPO, hyperparameters: *acrobot-ppo}
   gaifo:
+    tasks: *ends-at-the-goal
     per_domain: *learners
   density:
+    tasks: *ends-at-the-goal
     per_domain: *learners
   pwil:
     per_domain: *learners
   waifo:
+    tasks: *ends-at-the-goal
     per_domain: *learners
   difo:
+    tasks: *ends-at-the-goal
     per_domain: *learners
-  bco: {}
-  random: {}
-  expert: {}
+  bco: {tasks: *ends-at-the-goal}
+  random: {tasks: *ends-at-the-goal}
+  expert: {tasks: *ends-at-the-goal}
