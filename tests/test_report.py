@@ -399,6 +399,18 @@ def test_provenance_counts_one_job_in_the_singular(results: Path, tmp_path: Path
     assert "(1 job)" in (out / "report.html").read_text()
 
 
+def test_a_folder_holding_another_suites_jobs_is_reported_under_its_own_suite(results: Path, tmp_path: Path) -> None:
+    from benchmark.results.store import Store
+    from benchmark.suites.spec import Job
+
+    shared = tmp_path / "results"
+    shutil.copytree(results, shared)
+    jobs = load_suite(results.parent / "suite.yaml").jobs  # the same specs, so the same jobs, of another suite
+    Store(shared).write_plan([Job("the-other-suite", job.spec, job.task) for job in jobs])
+    assert report.build(shared, reps=50, generated="fixed").suite == "the-other-suite"
+    assert report.build(results, reps=50, generated="fixed").suite == "report-test"
+
+
 def test_rows_of_several_commits_say_why_they_stand_together_or_which_are_stale() -> None:
     assert mixed_commits(1, [], Counter(current=3)) == ""
     assert mixed_commits(3, [], Counter(current=2, equivalent=4)) == (

@@ -167,7 +167,9 @@ def build(
     failed = [] if records.empty else records[(records["status"] == "failed") & ~records["job_id"].isin(done)]
     settled = done | (set() if len(failed) == 0 else set(failed["job_id"]))
     built = Report(
-        suite=", ".join(sorted(rows["suite"].unique())),
+        # The folder's own suite, from its plan: a job shared with another suite (same spec, same id) keeps the record
+        # of the suite that ran it.
+        suite=", ".join(sorted({e["suite"] for e in planned.values() if "suite" in e} or set(rows["suite"]))),
         results=str(results),
         rows=rows,
         generated=generated or datetime.now(UTC).strftime("%Y-%m-%d %H:%M UTC"),

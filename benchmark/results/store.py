@@ -322,10 +322,11 @@ class Store:
         return len(partial)
 
     def write_plan(self, jobs: list[Job]) -> None:
-        """Record the suite's jobs (label, task, algorithm, seed by job id), so that `bench status` and reports can
-        tell missing jobs and group results by the suite's tasks."""
+        """Record the suite's jobs (suite, label, task, algorithm, seed by job id), so that `bench status` and reports
+        can tell missing jobs and group results by the suite's tasks."""
         plan = {
             job.id: {
+                "suite": job.suite,
                 "label": job.label,
                 "task": job.task,
                 "algorithm": job.spec["algorithm"],
