@@ -4,6 +4,8 @@ from short runs of each job's seed-0 settings, and the CPU-hours per job and for
     OMP_NUM_THREADS=1 python -m tests.benchmarks.cost_table paper --steps 10000 --out reports/paper/cost.json
     OMP_NUM_THREADS=1 python -m tests.benchmarks.cost_table cbirl-paper-fast --steps 10000 \
         --algorithm density,pwil,waifo,difo --out reports/cbirl-paper-fast/cost.json   # what the paper does not run
+    OMP_NUM_THREADS=1 python -m tests.benchmarks.cost_table paper --steps 10000 \
+        --algorithm nearest-progress --add --out reports/paper/cost.json   # into the table, the others' rows kept
 
 The rate is the marginal one: (2s - s) steps over the difference of the training times of two runs of s and 2s
 steps, so that a fixed cost (building the learner, CB-IRL's pretraining) and a warm-up of random steps (DQN's
@@ -41,7 +43,10 @@ def main() -> None:
     parser.add_argument("--steps", type=int, default=20_000, help="env steps of each short run")
     parser.add_argument("--out", type=Path, help="write the table as JSON here")
     parser.add_argument("--algorithm", help="measure only these entries (comma-separated)")
+    parser.add_argument("--add", action="store_true", help="add the rows to --out's table, replacing only their own")
     args = parser.parse_args()
+    if args.add and not (args.out and args.out.is_file()):
+        parser.error("--add needs an existing table as --out")
     suite = load_suite(args.suite)
     wanted = set(args.algorithm.split(",")) if args.algorithm else {job.spec["algorithm"] for job in suite.jobs}
     rows = []
@@ -82,6 +87,10 @@ def main() -> None:
             }
         )
         print(json.dumps(rows[-1]), flush=True)
+    if args.add:
+        measured = {(r["task"], r["algorithm"]) for r in rows}
+        kept = json.loads(args.out.read_text())["rows"]
+        rows = [r for r in kept if (r["task"], r["algorithm"]) not in measured] + rows
     total = sum(r["CPU-hours"] for r in rows)
     print(json.dumps({"suite": suite.name, "CPU-hours": round(total, 2), "measured with": f"{args.steps} steps"}))
     if args.out:
