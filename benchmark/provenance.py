@@ -43,10 +43,15 @@ def package_versions() -> dict[str, str]:
 REPOSITORY = Path(__file__).resolve().parent.parent  # the checkout that holds this package
 
 
+OUTPUTS = ("reports",)
+"""Tracked folders of results and rendered reports: data, not code. A run resumed in a committed results folder
+rewrites its plan there, and its jobs must not be recorded as run by a dirty checkout for that."""
+
+
 @cache
 def git_state(root: Path = REPOSITORY, ignoring: tuple[str, ...] = ()) -> dict[str, str | bool | None]:
-    """The commit of the checkout at `root`, and whether tracked files other than those `ignoring` names (paths
-    relative to it) differ from it."""
+    """The commit of the checkout at `root`, and whether tracked files other than OUTPUTS and those `ignoring`
+    names (paths relative to it) differ from it."""
 
     def git(*args: str) -> str | None:
         try:
@@ -56,7 +61,8 @@ def git_state(root: Path = REPOSITORY, ignoring: tuple[str, ...] = ()) -> dict[s
         return done.stdout.strip() if done.returncode == 0 else None
 
     commit = git("rev-parse", "HEAD")
-    dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", *[f":(exclude){path}" for path in ignoring])
+    excluded = [f":(exclude){path}" for path in (*OUTPUTS, *ignoring)]
+    dirty = git("status", "--porcelain", "--untracked-files=no", "--", ".", *excluded)
     return {"commit": commit, "dirty": bool(dirty) if commit else None}
 
 

@@ -294,11 +294,15 @@ def test_the_commit_is_dirty_for_changed_code_but_not_for_files_it_is_told_to_ig
     def git(*args: str) -> None:
         subprocess.run(["git", "-c", "user.name=t", "-c", "user.email=t@t", *args], cwd=tmp_path, check=True)
 
-    for name in ("code.py", "record.json"):
+    (tmp_path / "reports").mkdir()
+    for name in ("code.py", "record.json", "reports/_plan.json"):
         (tmp_path / name).write_text("1\n")
     git("init", "-q")
     git("add", ".")
     git("commit", "-qm", "first")
+    (tmp_path / "reports/_plan.json").write_text("2\n")  # a run resumed in a committed results folder
+    assert provenance.git_state(tmp_path)["dirty"] is False
+    provenance.git_state.cache_clear()
     (tmp_path / "record.json").write_text("2\n")  # as bench reproduce --accept leaves it between batches
     assert provenance.git_state(tmp_path, ("record.json",))["dirty"] is False
     assert provenance.git_state(tmp_path)["dirty"] is True

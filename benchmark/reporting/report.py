@@ -390,7 +390,7 @@ def sweep_matrices(final: pd.DataFrame, sweeps: list[dict[str, Any]]) -> list[tu
 def rendered_at() -> str:
     """The commit of this checkout, marked where its tracked files other than reports/ (results and rendered
     reports are data, not the code that renders them) differ from it."""
-    state = git_state(ignoring=("reports",))
+    state = git_state()
     if state["commit"] is None:
         return "an unknown commit (not a git checkout)"
     return f"{str(state['commit'])[:12]}{' with uncommitted changes' if state['dirty'] else ''}"
