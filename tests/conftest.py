@@ -25,6 +25,12 @@ from benchmark.suites.spec import Job
 
 REPO = Path(__file__).resolve().parent.parent
 
+# One intra-op thread in the test process, as in every job's own process (benchmark.execution.sandbox): beside a
+# busy process on a 2-core machine torch's default two threads spin against each other, and the tests' tiny networks
+# trained 12x slower (tests/test_cbirl.py's Equality Net chain: 11.7 s against 0.96 s for 50 rounds); on an idle
+# machine the two take the same time.
+torch.set_num_threads(1)
+
 
 @register("test-greedy")
 class GreedyStepper(Algorithm):

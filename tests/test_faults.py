@@ -104,7 +104,9 @@ def test_a_killed_worker_costs_one_attempt_of_one_job(tmp_path: Path, retries: i
 def test_ctrl_c_or_sigterm_stops_cleanly_keeping_what_finished(
     tmp_path: Path, stop: signal.Signals, to_group: bool, status: int
 ) -> None:
-    path, results = suite_file(tmp_path, seeds=3, budget=20_000, every=10_000), tmp_path / "out"
+    # The rl jobs start only once the random jobs have, so they are in flight when the signal comes, and the rerun
+    # that completes them is short.
+    path, results = suite_file(tmp_path, seeds=3, budget=2_000, every=1_000), tmp_path / "out"
     command = [sys.executable, "-m", "benchmark.cli", "run", str(path), "--results", str(results), "--no-report"]
     # A test before this one may leave SIGINT ignored in pytest (Ray does), and a child inherits that: a user's shell
     # does not, so the run starts with the default disposition.
