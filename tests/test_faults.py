@@ -104,8 +104,8 @@ def test_a_killed_worker_costs_one_attempt_of_one_job(tmp_path: Path, retries: i
 def test_ctrl_c_or_sigterm_stops_cleanly_keeping_what_finished(
     tmp_path: Path, stop: signal.Signals, to_group: bool, status: int
 ) -> None:
-    # The rl jobs start only once the random jobs have, so they are in flight when the signal comes, and the rerun
-    # that completes them is short.
+    # Jobs start in the suite's order, so the rl jobs have only just begun when the third random job ends and the
+    # signal comes; at 2,000 steps the rerun that completes them is short.
     path, results = suite_file(tmp_path, seeds=3, budget=2_000, every=1_000), tmp_path / "out"
     command = [sys.executable, "-m", "benchmark.cli", "run", str(path), "--results", str(results), "--no-report"]
     # A test before this one may leave SIGINT ignored in pytest (Ray does), and a child inherits that: a user's shell
