@@ -499,6 +499,27 @@ def test_the_summary_judges_cbirl_against_the_best_other_method_by_intervals() -
     )
 
 
+def test_the_summary_does_not_crown_a_method_best_on_fewer_seeds_than_an_interval_needs() -> None:
+    from types import SimpleNamespace
+
+    from benchmark.reporting.summary import best
+
+    def row(task: str, algorithm: str, iqm: float, seeds: int = 5) -> dict[str, object]:
+        return {"task": task, "algorithm": algorithm, "iqm": iqm, "iqm lo": iqm - 0.1, "iqm hi": iqm + 0.1,
+                "seeds": seeds, "privileged": False, "sees_more": False}  # fmt: skip
+
+    final = pd.DataFrame(
+        [
+            row("a", "gaifo", 0.5), row("a", "waifo", 0.9, seeds=1), row("a", "bco", 0.7, seeds=2),  # a run in progress
+            row("b", "gaifo", 0.4, seeds=3), row("b", "bco", 0.6, seeds=3),  # none has 5: ranked among themselves
+        ]
+    )  # fmt: skip
+    assert best(SimpleNamespace(final=final, tasks=["a", "b"])) == (
+        "Best observation-only method by final IQM: a: gaifo 0.50 [0.40, 0.60]; b: bco 0.60 (3 seeds: no CI) "
+        "(higher, but not ranked under 5 seeds: waifo on a (1 seed), bco on a (2 seeds))."
+    )
+
+
 def test_a_rows_settings_are_what_its_jobs_ran_with_beyond_the_algorithms_defaults() -> None:
     from algorithms.common.sb3 import LearnerParams
     from benchmark.suites.spec import spec_params

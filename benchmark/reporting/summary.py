@@ -48,22 +48,33 @@ def scope(report: Report) -> str:
 def interval_text(row: dict[str, Any]) -> str:
     if row["seeds"] >= statistics.MIN_RUNS_INTERVAL:
         return f"{row['iqm']:.2f} [{row['iqm lo']:.2f}, {row['iqm hi']:.2f}]"
-    return f"{row['iqm']:.2f} ({row['seeds']} seeds: no CI)"
+    return f"{row['iqm']:.2f} ({plural(row['seeds'], 'seed')}: no CI)"
 
 
 def best(report: Report) -> str | None:
-    """The observation-only method with the highest final IQM, per task (or counted over many tasks)."""
+    """The observation-only method with the highest final IQM, per task (or counted over many tasks). A method with
+    fewer seeds than an interval needs is ranked only where no method of its task has that many, so that a run still
+    in progress cannot be crowned best on one lucky seed; it is named as not ranked instead."""
     rows = observation_only(report.final).dropna(subset=["iqm"])
     if rows.empty:
         return None
-    top = rows.loc[rows.groupby("task")["iqm"].idxmax()].set_index("task")
+    enough = rows["seeds"] >= statistics.MIN_RUNS_INTERVAL
+    ranked = rows[enough | ~enough.groupby(rows["task"]).transform("any")]
+    top = ranked.loc[ranked.groupby("task")["iqm"].idxmax()].set_index("task")
+    unranked = rows[~rows.index.isin(ranked.index)]
+    unranked = unranked[unranked["iqm"] > unranked["task"].map(top["iqm"])]  # only those the ranking would change
     if len(top) <= 4:
         cells = [f"{task}: {top.loc[task, 'algorithm']} {interval_text(top.loc[task].to_dict())}"
                  for task in report.tasks if task in top.index]  # fmt: skip
-        return "Best observation-only method by final IQM: " + "; ".join(cells) + "."
-    wins = top["algorithm"].value_counts()
-    cells = [f"{name} on {count}" for name, count in wins.items()]
-    return f"Best observation-only method by final IQM, of {len(top)} tasks: " + ", ".join(cells) + "."
+        line = "Best observation-only method by final IQM: " + "; ".join(cells)
+    else:
+        wins = top["algorithm"].value_counts()
+        cells = [f"{name} on {count}" for name, count in wins.items()]
+        line = f"Best observation-only method by final IQM, of {len(top)} tasks: " + ", ".join(cells)
+    if not unranked.empty:
+        names = [f"{r['algorithm']} on {r['task']} ({plural(r['seeds'], 'seed')})" for r in unranked.to_dict("records")]
+        line += f" (higher, but not ranked under {statistics.MIN_RUNS_INTERVAL} seeds: {', '.join(names)})"
+    return line + "."
 
 
 def cbirl_against_best_other(report: Report) -> str | None:
