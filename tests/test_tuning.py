@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from benchmark.execution import tuning
@@ -55,6 +56,15 @@ def test_a_study_runs_its_trial_budget_and_records_it(tmp_path: Path, monkeypatc
     assert all(1e-5 <= lr <= 3e-3 for lr in learning_rates) and len(learning_rates) > 1  # sampled, not fixed
     assert {job.spec["params"]["hyperparameters"]["n_steps"] for job in calls} == {64}  # the entry's own stay
     assert json.loads((tmp_path / "_tune" / "nearest-progress-mountain-car" / "best.json").read_text())["trials"] == 8
+
+
+def test_tpe_models_the_space_after_the_startup_trials(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    calls: list[Job] = []
+    tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, trials=10, seeds=1,
+                run=fake_scores(monkeypatch, calls))  # fmt: skip
+    miss = [abs(job.spec["params"]["alpha"] - 0.3) for job in calls]  # the score peaks at alpha 0.3
+    startup, modelled = miss[: tuning.STARTUP_TRIALS], miss[tuning.STARTUP_TRIALS :]
+    assert len(modelled) == 5 and np.median(modelled) < np.median(startup)  # at random, the medians are alike
 
 
 def test_a_killed_study_resumes_with_the_same_configuration(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -38,7 +38,8 @@ TRIALS = 20
 SEEDS = 2
 """Tuning seeds per trial."""
 STARTUP_TRIALS = 5
-"""Trials the pruner lets finish before it compares (Optuna's MedianPruner default)."""
+"""Trials sampled at random before TPE models the space, and let finish before the median pruner compares (the
+pruner's default; TPE's is 10, which would leave a 10-trial study a random search)."""
 
 
 class TuningError(Exception):
@@ -184,7 +185,7 @@ def tune(
         storage=storage,
         load_if_exists=True,
         direction="maximize",
-        sampler=optuna.samplers.TPESampler(seed=0),
+        sampler=optuna.samplers.TPESampler(n_startup_trials=STARTUP_TRIALS, seed=0),
         pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS, n_warmup_steps=0),
     )
     states = optuna.trial.TrialState
