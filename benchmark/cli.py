@@ -566,7 +566,7 @@ def cmd_tune(args: argparse.Namespace) -> int:
     if args.trials < 1 or args.seeds < 1:
         raise TuningError("--trials and --seeds must be at least 1")
     results = args.results or Path("results") / suite.name
-    record = tuning.tune(suite, args.algorithm, args.domain, results, args.trials, args.seeds)
+    record = tuning.tune(suite, args.algorithm, args.domain, results, args.trials, args.seeds, progress=console.print)
     console.print(
         f"{record.suite} {record.algorithm} on {record.task}: {record.finished} trials finished, {record.pruned} "
         f"pruned, each up to {len(record.seeds)} seeds x {record.steps_per_job:,} steps (tuning seeds "

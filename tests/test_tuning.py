@@ -43,8 +43,11 @@ def fake_scores(monkeypatch: pytest.MonkeyPatch, calls: list[Job]) -> None:
 
 def test_a_study_runs_its_trial_budget_and_records_it(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     calls: list[Job] = []
+    lines: list[str] = []
     record = tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, trials=8, seeds=2,
-                         run=fake_scores(monkeypatch, calls))  # fmt: skip
+                         run=fake_scores(monkeypatch, calls), progress=lines.append)  # fmt: skip
+    assert [line.split(":")[0] for line in lines] == [f"trial {n}" for n in range(8)]  # one line as each trial ends
+    assert sum("pruned" in line for line in lines) == record.pruned
     assert record.finished + record.pruned == 8 and record.finished >= tuning.STARTUP_TRIALS
     assert set(record.search_space) == {"hyperparameters.learning_rate", "alpha"}
     assert record.seeds == [3, 4] and record.evaluation_seeds == [0, 1, 2] and record.steps_per_job == 300

@@ -140,6 +140,7 @@ def tune(
     seeds: int = SEEDS,
     dataset_root: Path | None = None,
     run: Callable[[Suite, Path, Job], None] | None = None,
+    progress: Callable[[str], None] = lambda line: None,
 ) -> Study:
     """Run (or resume) the study of `label` on `domain`'s first task of `suite` until `trials` trials finished.
 
@@ -153,6 +154,7 @@ def tune(
         dataset_root: the datasets folder (None: the shipped one).
         run: runs a trial's job: (trial suite, its results folder, the job) -> None (default: the scheduler's
             serial run, quietly).
+        progress: called with one line per trial as it ends (its value, or where it was pruned, and its values).
 
     Returns:
         The study's record (also written to best.json).
@@ -209,10 +211,13 @@ def tune(
             trial.report(sum(scores) / len(scores), step)
             if trial.should_prune():
                 break
-        if len(scores) < len(one.jobs):
+        mean, pruned = sum(scores) / len(scores), len(scores) < len(one.jobs)
+        if pruned:
             study.tell(trial, state=states.PRUNED)
         else:
-            study.tell(trial, sum(scores) / len(scores))
+            study.tell(trial, mean)
+        ended = "pruned" if pruned else "done"
+        progress(f"trial {number}: {ended}, mean final scaled return {mean:.3f} over {len(scores)} seeds; {sampled}")
     done = study.get_trials(deepcopy=False, states=(states.COMPLETE,))
     best = max(done, key=lambda t: t.value) if done else None
     record = Study(
