@@ -113,7 +113,8 @@ def _parser() -> argparse.ArgumentParser:
         help="regression gate: exit 1 when the candidate is worse than the baseline",
         formatter_class=raw,
         epilog="examples:\n  bench compare reports/smoke/rows.parquet results/smoke\n"
-        "  bench compare results/smoke-main results/smoke --threshold 0.2",
+        "  bench compare results/smoke-main results/smoke --threshold 0.2\n"
+        "  bench compare reports/cbirl-paper-fast reports/tuned --tuned",
     )
     compare.add_argument("baseline", type=Path, help="a results folder or a report's rows.parquet")
     compare.add_argument("candidate", type=Path, help="a results folder or a report's rows.parquet")
@@ -122,6 +123,12 @@ def _parser() -> argparse.ArgumentParser:
         type=non_negative_float,
         default=0.1,
         help="fail when an IQM falls by more than this (scaled return) with its whole 95%% CI below 0 (default 0.1)",
+    )
+    compare.add_argument(
+        "--tuned",
+        action="store_true",
+        help="the candidate runs tuned configurations of the baseline's methods: pair runs whatever their "
+        "parameters, over the methods the candidate ran",
     )
     _bootstrap_arguments(compare)
 
@@ -440,7 +447,9 @@ def cmd_compare(args: argparse.Namespace) -> int:
         if not path.exists():
             raise FileNotFoundError(f"{path}: no such results folder or rows file")
         warn_damaged(path)
-    table = compare(load_rows(args.baseline), load_rows(args.candidate), args.threshold, args.reps, args.seed)
+    table = compare(
+        load_rows(args.baseline), load_rows(args.candidate), args.threshold, args.reps, args.seed, args.tuned
+    )
     columns = ("task", "algorithm", "IQM", "change [95% CI]", "P(up)", "verdict")
     title = f"{args.candidate} against {args.baseline}, runs paired by seed"
     shown = compact_table(title, columns, right=columns[2:5])

@@ -42,6 +42,7 @@ def compare(
     threshold: float = DEFAULT_THRESHOLD,
     reps: int = 2000,
     seed: int = 0,
+    tuned: bool = False,
 ) -> pd.DataFrame:
     """The regression gate: per (task, algorithm) of the baseline, the change of IQM over the seeds both sides ran.
 
@@ -51,6 +52,8 @@ def compare(
         threshold: a fall of the IQM larger than this (scaled return), with the whole 95% CI below 0, regresses.
         reps: bootstrap repetitions.
         seed: bootstrap seed.
+        tuned: the candidate runs other configurations of the baseline's methods (a tuned suite against its
+            defaults): runs are paired whatever their parameters, over the methods the candidate ran.
 
     Returns:
         One row per (task, algorithm): baseline and candidate IQM, the change with its CI, P(candidate > baseline)
@@ -64,6 +67,8 @@ def compare(
     before, after = paired(statistics.run_scores(baseline)), paired(statistics.run_scores(candidate))
     records = []
     for (task, algorithm), group in before.groupby(level=["task", "algorithm"]):
+        if tuned and algorithm not in set(after.index.get_level_values("algorithm")):
+            continue  # not tuned, so not compared
         common = group.index.intersection(after.index)
         record = {
             "task": task,
@@ -77,7 +82,7 @@ def compare(
         record["baseline"] = statistics.iqm(group.loc[common, "score"])  # over the seeds both sides ran
         mismatch = [
             column
-            for column in ("step", "params_hash")
+            for column in ("step", *(() if tuned else ("params_hash",)))
             if column in group and column in after and (group.loc[common, column] != after.loc[common, column]).any()
         ]
         if mismatch:
