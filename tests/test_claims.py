@@ -57,8 +57,8 @@ def test_cbirl_near_optimal_and_better_than_a_collapsing_gaifo_on_every_domain_h
     assert "collapsed 0 of 5 vs 3 of 3" in found[3].evidence  # seeds 0, 1 and 3 reached 0.9, then fell below 0.5
     # the same difference everywhere: half-cheetah's is not the clearest, and the gaps' intervals say so
     assert (found[4].verdict, found[4].tally) == (claims.CANNOT_TELL, "0 of 3 other domains, 3 cannot tell")
-    # the rival is below 0.5 on half-cheetah; bco and bc*, which the claim names too, did not run
-    assert (found[5].verdict, found[5].tally) == ("partly", "1 of 3 methods, 2 cannot tell")
+    # the rival's IQM is below 0.5 on half-cheetah but its interval is not; bco and bc*, also named, did not run
+    assert (found[5].verdict, found[5].tally) == (claims.CANNOT_TELL, "0 of 3 methods, 3 cannot tell")
     assert found[5].evidence.endswith("bco not run; bc* not run")
     assert [c.rule for c in found.values()] == [claims.RULES[n] for n in range(1, 6)]
 
@@ -74,6 +74,13 @@ def test_holds_needs_every_named_domain_and_the_verdict_says_on_how_many() -> No
     assert by_number(claims.evaluate(one, reps=200))[1].verdict == "partly"
     none = pd.concat([runs_of(d, "cbirl", UNSTABLE) for d in DOMAINS])
     assert by_number(claims.evaluate(none, reps=200))[1].verdict == "does not hold"
+
+
+def test_near_optimal_is_judged_by_the_interval_not_the_point_estimate() -> None:
+    uneven = [[0.5, 0.9, 0.99], [0.5, 0.9, 0.99], [0.5, 0.9, 0.95], [0.5, 0.6, 0.7], [0.5, 0.6, 0.6]]  # IQM 0.88
+    found = by_number(claims.evaluate(runs_of("acrobot", "cbirl", uneven), reps=200))
+    assert found[1].evidence.startswith("mountain-car not run; acrobot 0.88 [")
+    assert (found[1].verdict, found[1].tally) == (claims.CANNOT_TELL, "0 of 4 domains, 4 cannot tell")
 
 
 @pytest.mark.parametrize("count", [1, 4])
@@ -162,7 +169,7 @@ def test_claim_5_is_judged_on_half_cheetah_where_the_paper_makes_it() -> None:
     )
     found = by_number(claims.evaluate(rows, reps=200))
     assert (found[5].verdict, found[5].tally) == ("partly", "1 of 3 methods, 1 cannot tell")  # bco learns; bc: 3 runs
-    assert "bc* 0.11 (3 runs)" in found[5].evidence
+    assert "bc* 0.11 (3 runs: no interval)" in found[5].evidence
     short = pd.concat([runs_of(claims.CLEAREST, "cbirl", UNSTABLE), rival_runs(claims.CLEAREST, NEVER)])
     assert by_number(claims.evaluate(short, reps=200))[5].verdict == "does not hold"  # CB-IRL is not near-optimal
 

@@ -13,10 +13,11 @@ and not with the arithmetic. Each claim is judged on each domain (claim 5: each 
 says on how many: *holds* on all of them, *partly* on some, *does not hold* on none and fails on at least one,
 *cannot tell* where it neither holds nor fails on any. A domain is undecided where either side has fewer than
 FEWEST_RUNS runs (no interval and no verdict from fewer: statistics.MIN_RUNS_INTERVAL, the report's own rule), was
-not run, or its interval spans 0. Only the paper's setting counts: per domain the one task of one trajectory at
-every 10th state that CB-IRL ran (a domain with several such tasks, as in an ablation suite, is left out). The
-rival is `gaifo-paper` (the paper's GAIfO, which saw every state, every 10th on half-cheetah-discrete) where it
-ran in these rows, on any domain, else `gaifo`: one rival for every domain.
+not run, or its interval spans the claim's level (0 for a difference, 0.85 for near-optimal). Only the paper's
+setting counts: per domain the one task of one trajectory at every 10th state that CB-IRL ran (a domain with
+several such tasks, as in an ablation suite, is left out). The rival is `gaifo-paper` (the paper's GAIfO, which
+saw every state, every 10th on half-cheetah-discrete) where it ran in these rows, on any domain, else `gaifo`: one
+rival for every domain.
 """
 
 from __future__ import annotations
@@ -48,7 +49,8 @@ STATEMENTS = {
     f"IQM below {COLLAPSED}; the paper's GAIfO, and bco and bc*, which it did not run)",
 }
 RULES = {
-    1: f"holds on a domain where CB-IRL's final IQM is at least {NEAR_OPTIMAL}",
+    1: f"holds on a domain where the 95% bootstrap interval of CB-IRL's final IQM lies at or above {NEAR_OPTIMAL}, "
+    "fails where it lies below",
     2: "holds on a domain where the 95% bootstrap interval of IQM(cbirl) - IQM(rival) lies above 0 (each side's "
     "runs resampled alone), fails where it lies below 0",
     3: "holds on a domain where CB-IRL's interquartile range of run scores is no larger than the rival's and, where "
@@ -56,8 +58,9 @@ RULES = {
     "method that never reached it has no collapse count)",
     4: f"holds against another domain where the 95% bootstrap interval of the difference on {CLEAREST} minus the "
     "difference there lies above 0, fails where it lies below 0",
-    5: f"holds for a method (of the rival, bco and bc) whose final IQM on {CLEAREST} is below {COLLAPSED} where "
-    f"CB-IRL's is at least {NEAR_OPTIMAL}; fails otherwise",
+    5: f"holds for a method (of the rival, bco and bc) where, on {CLEAREST}, the 95% interval of its final IQM lies "
+    f"below {COLLAPSED} and CB-IRL's at or above {NEAR_OPTIMAL}; fails where its interval lies at or above "
+    f"{COLLAPSED} or CB-IRL's below {NEAR_OPTIMAL}",
 }
 
 
@@ -140,6 +143,11 @@ def _sign(lower: float, upper: float) -> Outcome:
     return True if lower > 0 else False if upper < 0 else None
 
 
+def _at_least(interval: tuple[float, float, float], level: float) -> Outcome:
+    """Whether a statistic is at least `level` by its interval (point, lower, upper): undecided where it spans it."""
+    return True if interval[1] >= level else False if interval[2] < level else None
+
+
 def collapses(rows: pd.DataFrame) -> tuple[int, int]:
     """(runs that fell below COLLAPSED after first reaching REACHED, runs that reached it) among `rows`, the
     evaluation episodes of one algorithm on one task."""
@@ -187,6 +195,20 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
     def enough(*algorithms: str, domain: str) -> bool:
         return all(len(runs(a, domain)) >= FEWEST_RUNS for a in algorithms)
 
+    def iqm_interval(algorithm: str, domain: str) -> tuple[float, float, float] | None:
+        """The algorithm's final IQM with its 95% interval; None under FEWEST_RUNS runs."""
+        return (
+            bootstrap(statistics.iqm, [runs(algorithm, domain)], reps, seed)
+            if enough(algorithm, domain=domain)
+            else None
+        )
+
+    def iqm_text(algorithm: str, domain: str) -> str:
+        values, interval = runs(algorithm, domain), iqm_interval(algorithm, domain)
+        if interval is None:
+            return f"{statistics.iqm(values):.2f} ({_runs(len(values))}: no interval)"
+        return f"{interval[0]:.2f} [{interval[1]:.2f}, {interval[2]:.2f}]"
+
     def claim(number: int, evidence: list[str], outcomes: list[Outcome], unit: str = "domains", **names: str) -> Claim:
         """The claim `number`, its statement filled with `names`, its verdict from `outcomes`.
 
@@ -205,9 +227,9 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
     # 1: near-optimal on each of the paper's four domains
     evidence, outcomes = [], []
     for d in PAPER_DOMAINS:
-        values = runs("cbirl", d)
-        evidence.append(f"{d} {statistics.iqm(values):.2f} ({_runs(len(values))})" if len(values) else f"{d} not run")
-        outcomes.append(bool(statistics.iqm(values) >= NEAR_OPTIMAL) if enough("cbirl", domain=d) else None)
+        evidence.append(f"{d} {iqm_text('cbirl', d)}" if len(runs("cbirl", d)) else f"{d} not run")
+        interval = iqm_interval("cbirl", d)
+        outcomes.append(None if interval is None else _at_least(interval, NEAR_OPTIMAL))
     found = [claim(1, evidence, outcomes)]
     if not (scores["algorithm"] == rival).any():
         return found
@@ -270,14 +292,17 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
     if not len(mine) or not any(len(runs(m, CLEAREST)) for m in methods):
         evidence, outcomes = [f"{CLEAREST}: needs runs of cbirl and of {rival}, bco or bc"], [None] * len(methods)
     else:
-        near = statistics.iqm(mine) >= NEAR_OPTIMAL
-        evidence = [f"{CLEAREST}: cbirl {statistics.iqm(mine):.2f} ({_runs(len(mine))})"]
+        ours = iqm_interval("cbirl", CLEAREST)
+        near = None if ours is None else _at_least(ours, NEAR_OPTIMAL)
+        evidence = [f"{CLEAREST}: cbirl {iqm_text('cbirl', CLEAREST)}"]
         outcomes = []
         for m in methods:
-            values, name = runs(m, CLEAREST), f"{m}{'*' if m == 'bc' else ''}"
-            evidence.append(f"{name} {statistics.iqm(values):.2f} ({_runs(len(values))})" if len(values) else
-                            f"{name} not run")  # fmt: skip
-            decided = enough("cbirl", m, domain=CLEAREST)
-            outcomes.append(bool(near and statistics.iqm(values) < COLLAPSED) if decided else None)
+            name, theirs = f"{m}{'*' if m == 'bc' else ''}", iqm_interval(m, CLEAREST)
+            evidence.append(f"{name} {iqm_text(m, CLEAREST)}" if len(runs(m, CLEAREST)) else f"{name} not run")
+            if ours is None or theirs is None:  # fewer than FEWEST_RUNS runs on a side
+                outcomes.append(None)
+                continue
+            learns = _at_least(theirs, COLLAPSED)
+            outcomes.append(False if near is False or learns is True else True if near and learns is False else None)
     found.append(claim(5, evidence, outcomes, "methods"))
     return found
