@@ -196,11 +196,9 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
         return all(len(runs(a, domain)) >= FEWEST_RUNS for a in algorithms)
 
     def iqm_interval(algorithm: str, domain: str) -> tuple[float, float, float] | None:
-        """The algorithm's final IQM with its 95% interval; None under FEWEST_RUNS runs."""
+        """The algorithm's final IQM with its 95% interval, the report's own; None under FEWEST_RUNS runs."""
         return (
-            bootstrap(statistics.iqm, [runs(algorithm, domain)], reps, seed)
-            if enough(algorithm, domain=domain)
-            else None
+            statistics.iqm_interval(runs(algorithm, domain), reps, seed) if enough(algorithm, domain=domain) else None
         )
 
     def iqm_text(algorithm: str, domain: str) -> str:

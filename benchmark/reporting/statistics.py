@@ -110,6 +110,12 @@ def interval_estimates(
     return estimates
 
 
+def iqm_interval(scores: np.ndarray, reps: int, seed: int) -> tuple[float, float, float]:
+    """The IQM of one set of run scores, shape (runs,), with the 95% interval a report prints beside it."""
+    point, lower, upper = interval_estimates({0: scores[:, None]}, lambda x: np.array([iqm(x)]), reps, seed)[0]
+    return float(point[0]), float(lower[0]), float(upper[0])
+
+
 def aggregates(matrices: dict[str, np.ndarray], reps: int, seed: int) -> pd.DataFrame:
     """Per algorithm, each with a 95% CI: the IQM of all its run scores, the median over tasks of each task's mean
     score, the mean, and the optimality gap (the mean shortfall below 1, the expert). rliable's definitions.
