@@ -77,11 +77,11 @@ def test_holds_needs_every_named_domain_and_the_verdict_says_on_how_many() -> No
 
 
 def test_near_optimal_is_judged_by_the_interval_not_the_point_estimate() -> None:
-    uneven = [[0.5, 0.9, 0.99], [0.5, 0.9, 0.99], [0.5, 0.9, 0.95], [0.5, 0.6, 0.7], [0.5, 0.6, 0.6]]  # IQM 0.88
+    uneven = [[0.5, 0.9, final] for final in (0.83, 1.01, 0.93, 0.74, 1.00)]  # the paper suite's acrobot CB-IRL
     found = by_number(claims.evaluate(runs_of("acrobot", "cbirl", uneven), reps=200))
     point, lower, upper = statistics.iqm_interval(np.array([run[-1] for run in uneven]), 200, 0)
     assert found[1].evidence.startswith(f"mountain-car not run; acrobot {point:.2f} [{lower:.2f}, {upper:.2f}]")
-    assert round(point, 2) == 0.88 and lower < claims.NEAR_OPTIMAL  # the report's own interval of the final IQM
+    assert round(point, 2) == 0.92 and lower < claims.NEAR_OPTIMAL  # the report's own interval of the final IQM
     assert (found[1].verdict, found[1].tally) == (claims.CANNOT_TELL, "0 of 4 domains, 4 cannot tell")
 
 
