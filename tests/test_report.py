@@ -487,22 +487,24 @@ def test_every_method_keeps_one_look_that_a_deuteranope_tells_from_the_others_of
     assert style("my-plugin") == style("my-plugin") and style("my-plugin") not in looks.values()
 
 
+def scored(task: str, algorithm: str, iqm: float, seeds: int = 5) -> dict[str, object]:
+    """A row of a report's final-scores frame, its interval 0.1 either side of its IQM."""
+    return {"task": task, "algorithm": algorithm, "iqm": iqm, "iqm lo": iqm - 0.1, "iqm hi": iqm + 0.1,
+            "seeds": seeds, "privileged": False, "sees_more": False}  # fmt: skip
+
+
 def test_the_summary_judges_cbirl_against_the_best_other_method_by_intervals() -> None:
     from types import SimpleNamespace
 
     from benchmark.reporting.summary import cbirl_against_best_other
 
-    def row(task: str, algorithm: str, iqm: float, seeds: int = 5) -> dict[str, object]:
-        return {"task": task, "algorithm": algorithm, "iqm": iqm, "iqm lo": iqm - 0.1, "iqm hi": iqm + 0.1,
-                "seeds": seeds, "privileged": False, "sees_more": False}  # fmt: skip
-
     final = pd.DataFrame(
         [
-            row("a", "cbirl", 0.9), row("a", "gaifo", 0.5), row("a", "bco", 0.2),  # ahead of gaifo, a's best other
-            row("b", "cbirl", 0.3), row("b", "bco", 0.8), row("b", "bc", 1.0) | {"privileged": True},  # behind
-            row("c", "cbirl", 0.6), row("c", "gaifo", 0.7),  # their intervals overlap
-            row("d", "cbirl", 0.9, seeds=3), row("d", "gaifo", 0.1),  # too few runs to judge
-            row("e", "gaifo", 0.4), row("e", "expert", 1.0),  # no cbirl
+            scored("a", "cbirl", 0.9), scored("a", "gaifo", 0.5), scored("a", "bco", 0.2),  # ahead of a's best other
+            scored("b", "cbirl", 0.3), scored("b", "bco", 0.8), scored("b", "bc", 1.0) | {"privileged": True},  # behind
+            scored("c", "cbirl", 0.6), scored("c", "gaifo", 0.7),  # their intervals overlap
+            scored("d", "cbirl", 0.9, seeds=3), scored("d", "gaifo", 0.1),  # too few runs to judge
+            scored("e", "gaifo", 0.4), scored("e", "expert", 1.0),  # no cbirl
         ]
     )  # fmt: skip
     assert cbirl_against_best_other(SimpleNamespace(final=final)) == (
@@ -516,14 +518,10 @@ def test_the_summary_does_not_crown_a_method_best_on_fewer_seeds_than_an_interva
 
     from benchmark.reporting.summary import best
 
-    def row(task: str, algorithm: str, iqm: float, seeds: int = 5) -> dict[str, object]:
-        return {"task": task, "algorithm": algorithm, "iqm": iqm, "iqm lo": iqm - 0.1, "iqm hi": iqm + 0.1,
-                "seeds": seeds, "privileged": False, "sees_more": False}  # fmt: skip
-
     final = pd.DataFrame(
         [
-            row("a", "gaifo", 0.5), row("a", "waifo", 0.9, seeds=1), row("a", "bco", 0.7, seeds=2),  # a run in progress
-            row("b", "gaifo", 0.4, seeds=3), row("b", "bco", 0.6, seeds=3),  # none has 5: ranked among themselves
+            scored("a", "gaifo", 0.5), scored("a", "waifo", 0.9, seeds=1), scored("a", "bco", 0.7, seeds=2),  # running
+            scored("b", "gaifo", 0.4, seeds=3), scored("b", "bco", 0.6, seeds=3),  # none has 5: ranked among them
         ]
     )  # fmt: skip
     assert best(SimpleNamespace(final=final, tasks=["a", "b"])) == (

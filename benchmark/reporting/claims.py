@@ -300,7 +300,7 @@ def evaluate(rows: pd.DataFrame, reps: int = 2000, seed: int = 0) -> list[Claim]
             if ours is None or theirs is None:  # fewer than FEWEST_RUNS runs on a side
                 outcomes.append(None)
                 continue
-            learns = _at_least(theirs, COLLAPSED)
+            learns = _at_least(theirs, COLLAPSED)  # fails where CB-IRL is not near-optimal or the method learns
             outcomes.append(False if near is False or learns is True else True if near and learns is False else None)
     found.append(claim(5, evidence, outcomes, "methods"))
     return found
