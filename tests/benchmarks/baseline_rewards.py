@@ -5,7 +5,7 @@ through `pwil`'s and `density`'s own reward code (no learning) and prints each s
 their last state cut off, swung back and forth over their own states until the horizon (a learner that follows the
 expert but never finishes):
 
-    OMP_NUM_THREADS=1 python -m tests.benchmarks.baseline_rewards DOMAIN TRAJECTORIES SUBSAMPLE
+    OMP_NUM_THREADS=1 python -m tests.benchmarks.baseline_rewards DOMAIN TRAJECTORIES SUBSAMPLE [--bandwidth B]
 
 A reward under which the random episodes' (or the loitering ones') discounted return is as high as the expert's
 cannot teach the expert's behaviour, whatever the learner (docs/findings.md, "Baselines that do not learn").
@@ -85,6 +85,7 @@ def main() -> int:
     parser.add_argument("domain")
     parser.add_argument("trajectories", type=int)
     parser.add_argument("subsample", type=int)
+    parser.add_argument("--bandwidth", type=float, default=DensityParams().kernel_bandwidth, help="density's kernel")
     args = parser.parse_args()
     domain = get_domain(args.domain, None)
     data = datasets.load(args.domain)
@@ -105,7 +106,8 @@ def main() -> int:
     }
     from imitation.rewards.reward_wrapper import RewardVecEnvWrapper
 
-    density = StatePairDensity.pair_density(demos, horizon, DensityParams(), replay(expert[0], demos.subsample), 0)
+    bandwidth = DensityParams(kernel_bandwidth=args.bandwidth)
+    density = StatePairDensity.pair_density(demos, horizon, bandwidth, replay(expert[0], demos.subsample), 0)
     rewards["density"] = lambda states: RewardVecEnvWrapper(
         replay(states, demos.subsample), reward_fn=lambda o, a, reached, d: density(reached, a, reached, d)
     )
