@@ -244,6 +244,11 @@ def test_like_gives_a_learner_based_method_the_references_learners_unless_it_set
     pwil_acrobot = next(j for j in mine.jobs if j.spec["algorithm"] == "pwil" and j.spec["domain"] == "acrobot")
     assert pwil_acrobot.spec["params"]["n_envs"] == 2 and pwil_acrobot.spec["params"]["hyperparameters"] == {}
     assert learners["bc", "acrobot"] is None  # no learner to give
+    # a suite of one of the shipped suite's domains is given that domain's learner alone, and warns of nothing
+    acrobot = "  - {domain: acrobot, budget: 60000}\n"
+    path.write_text(f"name: mine\nlike: cbirl-paper-fast\ntasks:\n{acrobot}algorithms:\n  gaifo: {{}}\n")
+    one = load_suite(path)
+    assert {j.spec["params"]["learner"] for j in one.jobs} == {"PPO"} and not one.warnings
 
 
 def test_a_parameter_added_as_omit_at_default_enters_the_spec_only_when_set() -> None:

@@ -200,16 +200,18 @@ def _take_from(data: dict[str, Any], lines: dict[Loc, int], folder: Path, file: 
     taken = {key: other[key] for key in LIKE_KEYS if key in other and key not in data}
     for key in taken:
         lines[(key,)] = lines[("like",)]
-    return {**data, **taken, "algorithms": _with_reference_learners(data.get("algorithms"), other)}
+    tasks = {**other, **data}.get("tasks")
+    domains = {task.get("domain") for task in tasks if isinstance(task, dict)} if isinstance(tasks, list) else set()
+    return {**data, **taken, "algorithms": _with_reference_learners(data.get("algorithms"), other, domains)}
 
 
 LEARNER_KEYS = ("learner", "hyperparameters", "n_envs", "shared_layers")
 
 
-def _with_reference_learners(algorithms: Any, other: dict[str, Any]) -> Any:
+def _with_reference_learners(algorithms: Any, other: dict[str, Any], domains: set[str]) -> Any:
     """The entries of a `like` suite, those of SB3-learner algorithms given the other suite's `rl` learner on each
-    domain where they set no learner key (AlgorithmSpec.learners), so that a user's method and the references it is
-    compared with learn with the same learner unless the user asks otherwise."""
+    of the suite's `domains` where they set no learner key (AlgorithmSpec.learners), so that a user's method and the
+    references it is compared with learn with the same learner unless the user asks otherwise."""
     reference = (other.get("algorithms") or {}).get("rl")
     if not isinstance(algorithms, dict) or not isinstance(reference, dict):
         return algorithms
@@ -234,6 +236,8 @@ def _with_reference_learners(algorithms: Any, other: dict[str, Any]) -> Any:
             continue  # the model says what is wrong
         filled = {**per_domain}
         for domain, learner in learners.items():
+            if domain not in domains:
+                continue  # no task of this suite's is there: nothing to give, nothing to warn about
             own = {**params, **(per_domain.get(domain) or {})}
             if learner and not any(key in own for key in LEARNER_KEYS):
                 filled[domain] = {**learner, **(per_domain.get(domain) or {})}
