@@ -128,7 +128,7 @@ def _parser() -> argparse.ArgumentParser:
         "--tuned",
         action="store_true",
         help="the candidate runs tuned configurations of the baseline's methods: pair runs whatever their "
-        "parameters, over the methods the candidate ran",
+        "parameters, over the tasks and methods the candidate ran",
     )
     _bootstrap_arguments(compare)
 

@@ -271,13 +271,15 @@ def test_compare_pairs_only_runs_of_the_same_protocol_and_seeds(rendered: Path) 
 def test_compare_tuned_pairs_other_configurations_of_the_methods_the_candidate_ran(rendered: Path) -> None:
     from benchmark.reporting.compare import compare
 
-    rows = pd.read_parquet(rendered / "rows.parquet")
-    tuned = rows[rows["algorithm"] == "expert"].assign(params_hash="tuned")  # one method tuned, the rest not
+    one = pd.read_parquet(rendered / "rows.parquet")
+    rows = pd.concat([one, one.assign(task="another task")], ignore_index=True)  # the baseline has two tasks
+    tuned = one[one["algorithm"] == "expert"].assign(params_hash="tuned")  # the candidate: one method on one
     tuned["scaled_return"] += 0.25
     table = compare(rows, tuned, reps=200, tuned=True).set_index("algorithm")
-    assert list(table.index) == ["expert"] and table.loc["expert", "verdict"] == "ok"  # untuned ones left out
+    assert list(table.index) == ["expert"] and table.loc["expert", "verdict"] == "ok"  # the others left out
+    assert list(table["task"]) == list(one["task"].unique())  # and on the task it ran alone
     assert table.loc["expert", "change"] == pytest.approx(0.25)
-    assert compare(rows, tuned, reps=200).set_index("algorithm").loc["expert", "verdict"] == "not comparable"
+    assert compare(one, tuned, reps=200).set_index("algorithm").loc["expert", "verdict"] == "not comparable"
 
 
 def test_the_papers_number_stands_beside_ours_only_under_the_papers_protocol_at_the_same_step() -> None:

@@ -53,7 +53,7 @@ def compare(
         reps: bootstrap repetitions.
         seed: bootstrap seed.
         tuned: the candidate runs other configurations of the baseline's methods (a tuned suite against its
-            defaults): runs are paired whatever their parameters, over the methods the candidate ran.
+            defaults): runs are paired whatever their parameters, over the tasks and methods the candidate ran.
 
     Returns:
         One row per (task, algorithm): baseline and candidate IQM, the change with its CI, P(candidate > baseline)
@@ -65,10 +65,11 @@ def compare(
         return scores.set_index(["task", "algorithm", "seed"])
 
     before, after = paired(statistics.run_scores(baseline)), paired(statistics.run_scores(candidate))
+    ran = set(after.index.droplevel("seed"))
     records = []
     for (task, algorithm), group in before.groupby(level=["task", "algorithm"]):
-        if tuned and algorithm not in set(after.index.get_level_values("algorithm")):
-            continue  # not tuned, so not compared
+        if tuned and (task, algorithm) not in ran:
+            continue  # not tuned (or not yet run) there, so not compared
         common = group.index.intersection(after.index)
         record = {
             "task": task,
