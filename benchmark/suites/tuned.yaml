@@ -19,5 +19,6 @@ algorithms:
     params: {reward_scale: experiments, reset_progress: zero}
   density: {tuned: ../../reports/tuned/results/_tune}
   pwil: {tuned: ../../reports/tuned/results/_tune}
+  gaifo: {tuned: ../../reports/tuned/results/_tune}
   random: {}  # the levels the scores are read against
   expert: {}
