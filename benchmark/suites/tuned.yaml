@@ -20,5 +20,6 @@ algorithms:
   density: {tuned: ../../reports/tuned/results/_tune}
   pwil: {tuned: ../../reports/tuned/results/_tune}
   gaifo: {tuned: ../../reports/tuned/results/_tune}
+  waifo: {tuned: ../../reports/tuned/results/_tune}
   random: {}  # the levels the scores are read against
   expert: {}
