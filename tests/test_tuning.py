@@ -59,6 +59,11 @@ def test_a_study_runs_its_trial_budget_and_records_it(tmp_path: Path, monkeypatc
     assert all(1e-5 <= lr <= 3e-3 for lr in learning_rates) and len(learning_rates) > 1  # sampled, not fixed
     assert {job.spec["params"]["hyperparameters"]["n_steps"] for job in calls} == {64}  # the entry's own stay
     assert json.loads((tmp_path / "_tune" / "nearest-progress-mountain-car" / "best.json").read_text())["trials"] == 8
+    # rerun when done (a resumed loop over many studies), by another checkout: nothing runs, the record stays
+    monkeypatch.setattr(tuning, "git_state", lambda: {"commit": "another"})
+    again = tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, trials=8, seeds=2,
+                        run=fake_scores(monkeypatch, calls))  # fmt: skip
+    assert again == record and again.commit != "another" and len(lines) == 8
 
 
 def test_tpe_models_the_space_after_the_startup_trials(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -195,7 +195,11 @@ def tune(
         study.tell(old.number, state=states.FAIL)
         study.enqueue_trial(old.params, user_attrs={"rerun_of": old.number})
     run = run or (lambda trial_suite, folder, job: _run_serial(trial_suite, folder, job, dataset_root))
-    while len(study.get_trials(deepcopy=False, states=(states.COMPLETE, states.PRUNED))) < trials:
+    recorded = folder / "best.json"
+    settled = (states.COMPLETE, states.PRUNED)
+    if recorded.exists() and len(study.get_trials(deepcopy=False, states=settled)) >= trials:
+        return Study(**json.loads(recorded.read_text()))  # done: its record keeps the commit that ran it
+    while len(study.get_trials(deepcopy=False, states=settled)) < trials:
         trial = study.ask()
         sampled = {name: dimension.suggest(trial, name) for name, dimension in space.items()}
         number = trial.user_attrs.get("rerun_of", trial.number)
@@ -238,7 +242,7 @@ def tune(
     )
     written = folder / "best.json.partial"
     written.write_text(json.dumps(asdict(record), indent=1) + "\n")
-    written.replace(folder / "best.json")  # whole or not at all: a suite reads it with `tuned:`
+    written.replace(recorded)  # whole or not at all: a suite reads it with `tuned:`
     return record
 
 
