@@ -21,5 +21,6 @@ algorithms:
   pwil: {tuned: ../../reports/tuned/results/_tune}
   gaifo: {tuned: ../../reports/tuned/results/_tune}
   waifo: {tuned: ../../reports/tuned/results/_tune}
+  difo: {tuned: ../../reports/tuned/results/_tune}
   random: {}  # the levels the scores are read against
   expert: {}
