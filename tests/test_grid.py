@@ -132,6 +132,7 @@ def test_the_cost_estimate_adds_each_measured_job_and_counts_the_others_apart(tm
     def row(registered: str, rate: float) -> dict[str, object]:
         return {
             "domain": "mountain-car",
+            "task": "mountain-car n1 k10 termination",
             "registered": registered,
             "env steps per s": rate,
             "seconds": 1.0,
@@ -150,6 +151,11 @@ def test_the_cost_estimate_adds_each_measured_job_and_counts_the_others_apart(tm
     assert cost.estimate(jobs, table) == pytest.approx(((8 * (2 + 2) + 4 * (4 + 2)) / 3600, 12, 12))
     table.pop(("mountain-car", "gaifo"))
     assert cost.estimate(jobs, table)[1:] == (8, 12)
-    line = cost.summary(jobs, tmp_path)
+    # measured on 1 trajectory at every 10th state; the tasks n1 k1, n5 k10 and n5 k1 hold 10, 5 and 50 times as many
+    assert sorted(cost.demonstration_growth(jobs, table)) == [5, 5, 10, 10, 50, 50]
+    line = cost.summary(jobs, tmp_path)  # gaifo measured again: 3 of its 4 jobs also imitate more
     assert line.startswith("about 0.0 CPU-hours for 12 jobs (from ")
-    assert line.endswith(f"{tmp_path.name}/paper/cost.json, {tmp_path.name}/other/cost.json)")
+    assert line.endswith(
+        f"{tmp_path.name}/paper/cost.json, {tmp_path.name}/other/cost.json); 9 of them imitate up to 50x the"
+        " demonstration states measured, which costs more for methods whose reward scans them"
+    )

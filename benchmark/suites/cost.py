@@ -6,6 +6,7 @@ others add the algorithms it does not run (e.g. cbirl-paper-fast's observation-o
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +16,7 @@ REPORTS = Path(__file__).resolve().parents[2] / "reports"
 FIRST = "paper"
 
 Table = dict[tuple[str, str], dict[str, Any]]
+DEMONSTRATION = re.compile(r"\bn(\d+) k(\d+)\b")  # a task name's "n<trajectories> k<subsample>"
 
 
 def tables(reports: Path = REPORTS) -> tuple[Table, list[Path]]:
@@ -45,6 +47,24 @@ def estimate(jobs: list[Job], table: Table) -> tuple[float, int, int]:
     return hours, known, len(jobs)
 
 
+def demonstration_growth(jobs: list[Job], table: Table) -> list[float]:
+    """For each measured job that imitates more demonstration states than its table row was measured with, how many
+    times more (trajectories / subsample against the row's task's): the estimate does not model that, and the methods
+    whose reward scans the demonstration (cbirl, nearest-progress, pwil, density) cost more with it."""
+    growth = []
+    for job in jobs:
+        spec = job.spec
+        row = table.get((spec["domain"], spec.get("plugin", spec["algorithm"])))
+        measured = DEMONSTRATION.search(row.get("task", "")) if row else None
+        if measured is None:
+            continue
+        demonstrations = spec["demonstrations"]
+        factor = demonstrations["trajectories"] / demonstrations["subsample"] * int(measured[2]) / int(measured[1])
+        if factor > 1:
+            growth.append(factor)
+    return growth
+
+
 def summary(jobs: list[Job], reports: Path = REPORTS) -> str:
     """One line: the estimated CPU time of `jobs`, and how many of them no table measured."""
     table, paths = tables(reports)
@@ -55,4 +75,11 @@ def summary(jobs: list[Job], reports: Path = REPORTS) -> str:
         )
     unknown = f", {total - known} not measured" if known < total else ""
     read = ", ".join(str(path.relative_to(reports.parent)) for path in paths)
-    return f"about {hours:.1f} CPU-hours for {known} jobs{unknown} (from {read})"
+    growth = demonstration_growth(jobs, table)
+    larger = (
+        f"; {len(growth)} of them imitate up to {max(growth):.0f}x the demonstration states measured, which costs"
+        " more for methods whose reward scans them"
+        if growth
+        else ""
+    )
+    return f"about {hours:.1f} CPU-hours for {known} jobs{unknown} (from {read}){larger}"
