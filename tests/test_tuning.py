@@ -1,5 +1,5 @@
 """`bench tune` (benchmark.execution.tuning): a study samples the declared space, keeps its trial budget, resumes after
-a kill with the same configuration, and tunes on seeds that imitate demonstrations no evaluation seed does."""
+a kill as if it had not been killed, and tunes on seeds that imitate demonstrations no evaluation seed does."""
 
 from __future__ import annotations
 
@@ -75,7 +75,13 @@ def test_tpe_models_the_space_after_the_startup_trials(tmp_path: Path, monkeypat
     assert len(modelled) == 5 and np.median(modelled) < np.median(startup)  # at random, the medians are alike
 
 
-def test_a_killed_study_resumes_with_the_same_configuration(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+def test_a_killed_study_resumes_as_if_it_had_not_been_killed(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    trials = tuning.STARTUP_TRIALS + 2  # random draws, then TPE's
+    uninterrupted: list[Job] = []
+    tuning.tune(tiny(tmp_path / "a"), "nearest-progress", "mountain-car", tmp_path / "a", trials, 2,
+                run=fake_scores(monkeypatch, uninterrupted))  # fmt: skip
+    drawn = {json.dumps(job.spec["params"], sort_keys=True) for job in uninterrupted}
+    assert len(drawn) == trials  # a new configuration each trial
     calls: list[Job] = []
     run = fake_scores(monkeypatch, calls)
     killed: list[Job] = []
@@ -87,10 +93,11 @@ def test_a_killed_study_resumes_with_the_same_configuration(tmp_path: Path, monk
         run(suite, folder, job)
 
     with pytest.raises(KeyboardInterrupt):
-        tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, 4, 2, run=killed_in_trial_three)
-    record = tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, 4, 2, run=run)
-    assert record.finished + record.pruned == 4  # the killed trial is not counted: 4 finished, not 3
+        tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, trials, 2, run=killed_in_trial_three)
+    record = tuning.tune(tiny(tmp_path), "nearest-progress", "mountain-car", tmp_path, trials, 2, run=run)
+    assert record.finished + record.pruned == trials  # the killed trial is not counted
     assert calls[4].id == killed[0].id  # the very job that was killed, sampled values and seed alike
+    assert [job.id for job in calls] == [job.id for job in uninterrupted]  # then the draws it would have made
 
 
 def test_tuning_seeds_imitate_no_demonstration_of_an_evaluation_seed() -> None:

@@ -187,7 +187,6 @@ def tune(
         storage=storage,
         load_if_exists=True,
         direction="maximize",
-        sampler=optuna.samplers.TPESampler(n_startup_trials=STARTUP_TRIALS, seed=0),
         pruner=optuna.pruners.MedianPruner(n_startup_trials=STARTUP_TRIALS, n_warmup_steps=0),
     )
     states = optuna.trial.TrialState
@@ -199,7 +198,11 @@ def tune(
     settled = (states.COMPLETE, states.PRUNED)
     if recorded.exists() and len(study.get_trials(deepcopy=False, states=settled)) >= trials:
         return Study(**json.loads(recorded.read_text()))  # done: its record keeps the commit that ran it
-    while len(study.get_trials(deepcopy=False, states=settled)) < trials:
+    while (finished := len(study.get_trials(deepcopy=False, states=settled))) < trials:
+        # A sampler seeded by the trials finished, not once: a study resumed in a new process draws what the
+        # uninterrupted one would have (TPE ignores the failed trial a kill leaves), where one seeded sampler would
+        # replay its first draws and spend trials on configurations already run.
+        study.sampler = optuna.samplers.TPESampler(n_startup_trials=STARTUP_TRIALS, seed=finished)
         trial = study.ask()
         sampled = {name: dimension.suggest(trial, name) for name, dimension in space.items()}
         number = trial.user_attrs.get("rerun_of", trial.number)
