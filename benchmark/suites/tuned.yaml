@@ -22,5 +22,6 @@ algorithms:
   gaifo: {tuned: ../../reports/tuned/results/_tune}
   waifo: {tuned: ../../reports/tuned/results/_tune}
   difo: {tuned: ../../reports/tuned/results/_tune}
+  bco: {tuned: ../../reports/tuned/results/_tune}  # every 10th state, as cbirl-paper-fast's `bco`
   random: {}  # the levels the scores are read against
   expert: {}
