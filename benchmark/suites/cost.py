@@ -30,13 +30,18 @@ def tables(reports: Path = REPORTS) -> tuple[Table, list[Path]]:
     return merged, paths
 
 
+def _measured(spec: dict[str, Any], table: Table) -> dict[str, Any] | None:
+    """The table's row for a job's domain and registered algorithm, None where it was never measured."""
+    return table.get((spec["domain"], spec.get("plugin", spec["algorithm"])))
+
+
 def estimate(jobs: list[Job], table: Table) -> tuple[float, int, int]:
     """(CPU-hours, jobs estimated, jobs) for `jobs`: budget / measured steps per second, plus their evaluations;
     a job whose domain and algorithm were never measured is left out of the hours and counted apart."""
     hours, known = 0.0, 0
     for job in jobs:
         spec = job.spec
-        row = table.get((spec["domain"], spec.get("plugin", spec["algorithm"])))
+        row = _measured(spec, table)
         if row is None:
             continue
         known += 1
@@ -54,7 +59,7 @@ def demonstration_growth(jobs: list[Job], table: Table) -> list[float]:
     growth = []
     for job in jobs:
         spec = job.spec
-        row = table.get((spec["domain"], spec.get("plugin", spec["algorithm"])))
+        row = _measured(spec, table)
         measured = DEMONSTRATION.search(row.get("task", "")) if row else None
         if measured is None:
             continue
