@@ -503,6 +503,7 @@ def test_the_summary_judges_cbirl_against_the_best_other_method_by_intervals() -
     final = pd.DataFrame(
         [
             scored("a", "cbirl", 0.9), scored("a", "gaifo", 0.5), scored("a", "bco", 0.2),  # ahead of a's best other
+            scored("a", "waifo", 1.0, seeds=2),  # still running: not a's best other, as `best` does not rank it
             scored("b", "cbirl", 0.3), scored("b", "bco", 0.8), scored("b", "bc", 1.0) | {"privileged": True},  # behind
             scored("c", "cbirl", 0.6), scored("c", "gaifo", 0.7),  # their intervals overlap
             scored("d", "cbirl", 0.9, seeds=3), scored("d", "gaifo", 0.1),  # too few runs to judge

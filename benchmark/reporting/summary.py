@@ -51,6 +51,12 @@ def interval_text(row: dict[str, Any]) -> str:
     return f"{row['iqm']:.2f} ({plural(row['seeds'], 'seed')}: no CI)"
 
 
+def rankable(rows: pd.DataFrame) -> pd.DataFrame:
+    """The rows a ranking may crown: per task, those with enough seeds for an interval, or all where none has."""
+    enough = rows["seeds"] >= statistics.MIN_RUNS_INTERVAL
+    return rows[enough | ~enough.groupby(rows["task"]).transform("any")]
+
+
 def best(report: Report) -> str | None:
     """The observation-only method with the highest final IQM, per task (or counted over many tasks). A method with
     fewer seeds than an interval needs is ranked only where no method of its task has that many, so that a run still
@@ -58,8 +64,7 @@ def best(report: Report) -> str | None:
     rows = observation_only(report.final).dropna(subset=["iqm"])
     if rows.empty:
         return None
-    enough = rows["seeds"] >= statistics.MIN_RUNS_INTERVAL
-    ranked = rows[enough | ~enough.groupby(rows["task"]).transform("any")]
+    ranked = rankable(rows)
     top = ranked.loc[ranked.groupby("task")["iqm"].idxmax()].set_index("task")
     unranked = rows[~rows.index.isin(ranked.index)]
     unranked = unranked[unranked["iqm"] > unranked["task"].map(top["iqm"])]  # only those the ranking would change
@@ -78,12 +83,13 @@ def best(report: Report) -> str | None:
 
 
 def cbirl_against_best_other(report: Report) -> str | None:
-    """CB-IRL against the best other observation-only method of each task, by their IQMs' 95% CIs."""
+    """CB-IRL against the best other observation-only method of each task (ranked as `best` ranks), by their IQMs'
+    95% CIs."""
     rows = observation_only(report.final).dropna(subset=["iqm"])
     ahead, behind, within, unjudged = 0, 0, 0, 0
     for _, task_rows in rows.groupby("task"):
         ours = task_rows[task_rows["algorithm"] == CBIRL]
-        others = task_rows[task_rows["algorithm"] != CBIRL]
+        others = rankable(task_rows[task_rows["algorithm"] != CBIRL])
         if ours.empty or others.empty:
             continue
         a, b = ours.iloc[0], others.loc[others["iqm"].idxmax()]
