@@ -117,3 +117,26 @@ def test_every_stored_job_is_still_a_job_of_its_suite(folder: Path) -> None:
         pytest.skip(f"{folder.name} is not a built-in suite")
     stored = set(Store(shipped.results_folder(folder)).records()["job_id"])
     assert stored <= {job.id for job in load_suite(suite_file).jobs}
+
+
+def test_the_readmes_default_against_tuned_figures_are_bench_compares() -> None:
+    """Each figure `method` A -> B (+C [L, U]) of the README's Tuning bullet is `bench compare reports/cbirl-paper-fast
+    reports/tuned --tuned`'s row of that method on one task, to the printed digits: the README was once a row off."""
+    import re
+
+    from benchmark.reporting.compare import compare, load_rows
+
+    root = Path(__file__).resolve().parent.parent
+    readme = " ".join((root / "README.md").read_text().split())
+    bullet = readme[readme.index("- **Tuning**") :].split(" - **")[0]
+    number = r"([+-]?\d+\.\d\d)"
+    figures = re.findall(rf"`([\w-]+)` {number} -> {number} \({number} \[{number}, {number}\]\)", bullet)
+    assert figures, "no default -> tuned figures found in the README's Tuning bullet"
+    table = compare(load_rows(root / "reports/cbirl-paper-fast"), load_rows(root / "reports/tuned"), tuned=True)
+    printed = {
+        (r["algorithm"], f"{r['baseline']:.2f}", f"{r['candidate']:.2f}", f"{r['change']:+.2f}",
+         f"{r['change lo']:+.2f}", f"{r['change hi']:+.2f}")
+        for r in table.to_dict("records") if r["verdict"] == "ok"
+    }  # fmt: skip
+    for figure in figures:
+        assert figure in printed, f"README: {figure} is no row of bench compare --tuned"
