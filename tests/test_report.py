@@ -547,3 +547,30 @@ def test_a_rows_settings_are_what_its_jobs_ran_with_beyond_the_algorithms_defaul
         }
     )
     assert report.settings(rows, records) == {("t", "rl"): "", ("t", "rl-dqn"): 'hyperparameters: 5 set, learner="DQN"'}
+
+
+def test_every_text_of_every_figure_lies_inside_its_figure(
+    results: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The one-task report's figures keep their labels and legends whole: a legend of four columns under a single
+    panel was once wider than the figure and cut off at both sides."""
+    from matplotlib.figure import Figure
+
+    from benchmark.reporting import figures
+
+    cut: list[tuple[str, str]] = []
+    savefig = Figure.savefig
+
+    def checked(fig: Figure, path: Path, **kwargs: object) -> None:
+        fig.canvas.draw()  # lays the figure out, as savefig will
+        drawn = fig.get_tightbbox(fig.canvas.get_renderer())  # inches: what is drawn, legends and labels included
+        width, height = fig.get_size_inches()
+        if drawn.x0 < -0.01 or drawn.y0 < -0.01 or drawn.x1 > width + 0.01 or drawn.y1 > height + 0.01:
+            cut.append((Path(path).name, f"{drawn} outside {width} x {height} inches"))
+        savefig(fig, path, **kwargs)
+
+    monkeypatch.setattr(Figure, "savefig", checked)
+    built = report.build(results, reps=200, generated="fixed")
+    assert len(built.tasks) == 1
+    assert figures.draw(built, tmp_path)
+    assert not cut, cut

@@ -147,7 +147,7 @@ def final_scores_figure(plt: Any, report: Report, save: Any) -> None:
     """Per task: each learning method's per-seed final scores (dots) and IQM with its 95% interval (bar), from
     best to worst; references as vertical lines."""
     tasks = report.tasks
-    fig, axes, _ = grid(plt, len(tasks), 4.2, 0.28 * max(1, report.final["algorithm"].nunique()) + 0.6)
+    fig, axes, columns = grid(plt, len(tasks), 4.2, 0.28 * max(1, report.final["algorithm"].nunique()) + 0.6)
     for ax, task in zip(axes.flat, tasks, strict=False):
         final = report.final[(report.final["task"] == task) & ~report.final["algorithm"].map(is_reference)]
         final = final.sort_values(["iqm", "median"], ascending=True)
@@ -174,7 +174,8 @@ def final_scores_figure(plt: Any, report: Report, save: Any) -> None:
         ),
     ]
     handles += reference_handles(plt, report, report.final["algorithm"])
-    fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 4), frameon=False)
+    # four entries a row are wider than one panel
+    fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 2 * columns), frameon=False)
     caption = (
         "Final scores: per task, each method's seeds (dots) and its interquartile mean with its 95% bootstrap CI; "
         "references (random, expert, rl) as vertical lines"
