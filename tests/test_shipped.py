@@ -121,7 +121,8 @@ def test_every_stored_job_is_still_a_job_of_its_suite(folder: Path) -> None:
 
 def test_the_readmes_default_against_tuned_figures_are_bench_compares() -> None:
     """Each figure `method` A -> B (+C [L, U]) of the README's Tuning bullet is `bench compare reports/cbirl-paper-fast
-    reports/tuned --tuned`'s row of that method on one task, to the printed digits: the README was once a row off."""
+    reports/tuned --tuned`'s row of that method on one task, to the printed digits (the README once printed a waifo
+    row that no comparison gave)."""
     import re
 
     from benchmark.reporting.compare import compare, load_rows
