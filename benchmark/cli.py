@@ -167,7 +167,7 @@ def _parser() -> argparse.ArgumentParser:
         "tune",
         help="tune an algorithm entry's hyperparameters on one domain (Optuna; resumable)",
         formatter_class=raw,
-        epilog="example:\n  bench tune cbirl-paper-fast --algorithm gaifo --domain acrobot --trials 20 --seeds 2\n"
+        epilog="example:\n  bench tune cbirl-paper-fast --algorithm gaifo --domain acrobot --trials 10 --seeds 2\n"
         "the study and its best.json go to <results>/_tune/<algorithm>-<domain>/; rerun the same command to resume",
     )
     tune.add_argument("suite", help="a suite file, or the name of a built-in suite")

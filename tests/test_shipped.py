@@ -72,6 +72,37 @@ def test_another_protocol_is_refused_with_what_differs(folders: dict[str, Path],
     assert "**refused**" in (out / "report.md").read_text()
 
 
+def test_references_made_by_an_older_harness_stand_beside_mine_only_where_their_code_is_equivalent(
+    folders: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Shipped rows made before a harness change that `bench reproduce --accept` proved exact are this checkout's
+    protocol (the README's recipe, `--with reports/cbirl-paper-fast`, once refused every row for it); rows of an
+    older harness with no such record are refused."""
+    import json
+    import shutil
+
+    from benchmark.results import equivalence
+
+    older = tmp_path / "older"
+    shutil.copytree(folders["shipped"], older)
+    currents = set()
+    for path in (older / "results" / "_jobs").glob("*.parquet"):
+        record = pd.read_parquet(path)
+        currents |= set(record.loc[record["algorithm"] == "expert", "code"])  # made by this checkout
+        parts = [json.loads(p) | {"harness": "older-harness"} for p in record["code_parts"]]
+        record["code_parts"], record["code"] = [json.dumps(p) for p in parts], "older-code"
+        record.to_parquet(path)
+    refused = report.build(folders["mine"], reps=50, references=[older])
+    assert sorted(refused.final["algorithm"]) == ["random", "test-greedy"]
+    assert "another protocol (harness" in refused.references_refused[0]
+    (current,) = currents
+    record = {"algorithm": "expert", "stored": "older-code", "current": current}
+    monkeypatch.setattr(equivalence, "records", lambda: [record])
+    placed = report.build(folders["mine"], reps=50, references=[older])
+    assert sorted(placed.final["algorithm"]) == ["expert", "random", "test-greedy"]
+    assert placed.references_refused == [] and placed.stale == []
+
+
 def test_a_method_that_learns_with_another_learner_than_the_references_is_named(tmp_path: Path) -> None:
     ppo = "{learner: PPO, hyperparameters: {n_steps: %d}}"
     theirs = results(tmp_path / "theirs", "reference", f"  rl: {{params: {ppo % 64}}}")

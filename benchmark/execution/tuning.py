@@ -33,8 +33,9 @@ from benchmark.provenance import git_state
 from benchmark.results.store import Store
 from benchmark.suites.spec import Job, Suite, parse_suite
 
-TRIALS = 20
-"""Trials per study unless asked otherwise: the budget every method gets, the same for all."""
+TRIALS = 10
+"""Trials per study unless asked otherwise: the budget every method gets, the same for all, and that of the
+committed studies (reports/tuned), so that a method tuned with the defaults has the references' budget."""
 SEEDS = 2
 """Tuning seeds per trial."""
 STARTUP_TRIALS = 5

@@ -29,17 +29,24 @@ def results_folder(path: Path) -> Path:
 
 
 def task_protocols(store: Store) -> dict[str, dict[str, Any]]:
-    """Per task of a results folder: what its jobs share of the protocol (from the job table's specs)."""
+    """Per task of a results folder: what its jobs share of the protocol (from the job table's specs). A job whose
+    code counts as this checkout's (current, or recorded as equivalent: `bench reproduce` found its rows
+    bit-identical under this harness) counts as made by this checkout's harness, and such jobs speak for their task
+    before stale ones do."""
+    from benchmark.provenance import harness_fingerprint
+
     records = store.records()
     planned = store.planned()
+    status, harness = store.code_status(), harness_fingerprint()
     protocols: dict[str, dict[str, Any]] = {}
-    for record in records.to_dict("records") if not records.empty else []:
-        if record["status"] != "done" or record["job_id"] not in planned:
+    done = [r for r in (records.to_dict("records") if not records.empty else []) if r["status"] == "done"]
+    for record in sorted(done, key=lambda r: status.get(r["job_id"]) == "stale"):
+        if record["job_id"] not in planned:
             continue
         spec = json.loads(record["spec"])
         code = json.loads(record["code_parts"]) if isinstance(record.get("code_parts"), str) else {}
         protocol = {key: spec.get(key) for key in PROTOCOL if key not in ("harness",)}
-        protocol["harness"] = code.get("harness")
+        protocol["harness"] = harness if status.get(record["job_id"]) != "stale" else code.get("harness")
         protocols.setdefault(planned[record["job_id"]]["task"], protocol)
     return protocols
 
@@ -75,7 +82,10 @@ def join(store: Store, references: list[Path]) -> Joined:
             differs = [key for key in PROTOCOL if theirs[task][key] != protocol[key]]
             if differs:
                 detail = "; ".join(f"{key} {protocol[key]} here, {theirs[task][key]} there" for key in differs)
-                joined.refused.append(f"{reference}: {task}: another protocol ({detail})")
+                joined.refused.append(
+                    f"{reference}: {task}: another protocol ({detail}); to compare, run the references in your own "
+                    "suite (their entries beside yours)"
+                )
                 continue
             own = set(rows.loc[rows["task"] == task, "algorithm"])
             chosen = their_rows[(their_rows["task"] == task) & ~their_rows["algorithm"].isin(own)]
