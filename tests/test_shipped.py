@@ -103,6 +103,27 @@ def test_references_made_by_an_older_harness_stand_beside_mine_only_where_their_
     assert placed.references_refused == [] and placed.stale == []
 
 
+def test_an_untuned_method_beside_tuned_references_is_named(folders: dict[str, Path], tmp_path: Path) -> None:
+    """--with reports/tuned sets a user's defaults against tuned references: the report says so, method by method."""
+    import json
+    import shutil
+
+    tuned = tmp_path / "tuned"
+    shutil.copytree(folders["shipped"], tuned)
+    study = {"trials": 10, "pruned": 0, "finished": 10, "seeds": [5, 6], "steps_per_job": 400, "task": "t"}
+    for path in (tuned / "results" / "_jobs").glob("*.parquet"):
+        record = pd.read_parquet(path)
+        record["spec"] = [json.dumps(json.loads(spec) | {"tuned": study}) for spec in record["spec"]]
+        record.to_parquet(path)
+    built = report.build(folders["mine"], reps=50, references=[tuned])
+    assert "expert" in set(built.final["algorithm"])
+    assert built.references_unequal == [
+        "mountain-car n1 k10: test-greedy is not tuned; the references beside it were tuned on 10 trials of up to 2 "
+        "seeds x 400 steps (bench tune)"
+    ]  # random, a reference itself, is not named
+    assert report.build(folders["mine"], reps=50, references=[folders["shipped"]]).references_unequal == []
+
+
 def test_a_method_that_learns_with_another_learner_than_the_references_is_named(tmp_path: Path) -> None:
     ppo = "{learner: PPO, hyperparameters: {n_steps: %d}}"
     theirs = results(tmp_path / "theirs", "reference", f"  rl: {{params: {ppo % 64}}}")

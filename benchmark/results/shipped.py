@@ -97,7 +97,8 @@ def join(store: Store, references: list[Path]) -> Joined:
             names = ", ".join(sorted(set(chosen["algorithm"])))
             joined.added.append(f"{task}: {names} from {reference}")
             mine_here = records[records["job_id"].isin(set(rows.loc[rows["task"] == task, "job_id"]))]
-            joined.unequal += unequal_learners(mine_here, their_records[their_records["job_id"].isin(ids)], task)
+            placed = their_records[their_records["job_id"].isin(ids)]
+            joined.unequal += unequal_learners(mine_here, placed, task) + unequal_tuning(mine_here, placed, task)
             joined.stale += sorted(planned[job_id]["label"] for job_id in ids & stale)
         if not any(str(reference) in line for line in joined.added + joined.refused):
             joined.refused.append(f"{reference}: none of its tasks is one of these results' tasks")
@@ -131,3 +132,33 @@ def unequal_learners(mine: pd.DataFrame, theirs: pd.DataFrame, task: str) -> lis
             detail = "; ".join(f"{key} {settings[key]} here, {reference[key]} for the references" for key in differs)
             lines.append(f"{task}: {algorithm} learns with another learner than the references' rl ({detail})")
     return lines
+
+
+def _tuning_budgets(records: pd.DataFrame) -> dict[str, str | None]:
+    """Each algorithm's `bench tune` budget (of its first done job's study), or None where it was not tuned."""
+    budgets: dict[str, str | None] = {}
+    for record in records.to_dict("records") if not records.empty else []:
+        study = json.loads(record["spec"]).get("tuned") if record["status"] == "done" else None
+        if record["status"] == "done" and record["algorithm"] not in budgets:
+            seeds = len(study["seeds"]) if study else 0
+            budgets[record["algorithm"]] = (
+                f"{study['trials']} trials of up to {seeds} seed{'s' * (seeds != 1)} x {study['steps_per_job']:,} steps"
+                if study
+                else None
+            )
+    return budgets
+
+
+def unequal_tuning(mine: pd.DataFrame, theirs: pd.DataFrame, task: str) -> list[str]:
+    """One line per method of the user's on `task` not tuned on the budget the tuned references beside it were
+    (`bench tune`): a tuned baseline against an untuned method measures the tuning too."""
+    from benchmark.reporting.style import is_reference
+
+    budgets = {b for b in _tuning_budgets(theirs).values() if b}
+    theirs_text = " or ".join(sorted(budgets))
+    return [
+        f"{task}: {algorithm} is {f'tuned on {budget}' if budget else 'not tuned'}; the references beside it were "
+        f"tuned on {theirs_text} (bench tune)"
+        for algorithm, budget in sorted(_tuning_budgets(mine).items())
+        if budgets and budget not in budgets and not is_reference(algorithm)
+    ]
