@@ -190,6 +190,9 @@ def test_a_typo_in_sb3_keywords_or_parameters_is_refused_with_the_closest_name(t
         f"{tmp_path / 'suite.yaml'}:11: algorithms.rl.params.hyperparameters.seed: set by the harness, not a "
         "hyperparameter"
     ]
+    assert problems(tmp_path, "evaluaton: {every: 100}\n" + VALID)[-1] == (
+        f"{tmp_path / 'suite.yaml'}:1: evaluaton: Extra inputs are not permitted (did you mean 'evaluation'?)"
+    )
 
 
 def test_valid_but_suspicious_suites_get_warnings_and_a_non_domain_in_per_domain_stays_an_error(tmp_path: Path) -> None:

@@ -292,6 +292,13 @@ def load_suite(name_or_path: str | Path, dataset_root: Path | None = None) -> Su
     return parse_suite(text, path, dataset_root)
 
 
+def _message(error: dict[str, Any]) -> str:
+    """A schema error's message, with the closest top-level key where a top-level key is unknown."""
+    if error["type"] == "extra_forbidden" and len(error["loc"]) == 1:
+        return error["msg"] + validation.did_you_mean(str(error["loc"][0]), SuiteSpec.model_fields)
+    return error["msg"]
+
+
 def parse_suite(text: str, path: Path, dataset_root: Path | None = None) -> Suite:
     """Validate and expand a suite's YAML text; `path` names it in every problem."""
     file = str(path)
@@ -309,7 +316,9 @@ def parse_suite(text: str, path: Path, dataset_root: Path | None = None) -> Suit
         located = [
             (loc, e) for loc, e in located if not any(len(o) > len(loc) and o[: len(loc)] == loc for o, _ in located)
         ]
-        raise SuiteError([Problem(file, _line(lines, loc), format_key(loc), e["msg"]) for loc, e in located]) from None
+        raise SuiteError(
+            [Problem(file, _line(lines, loc), format_key(loc), _message(e)) for loc, e in located]
+        ) from None
     problems: list[Problem] = []
     warnings: list[Problem] = []
     jobs = _expand(
