@@ -110,7 +110,8 @@ def test_an_untuned_method_beside_tuned_references_is_named(folders: dict[str, P
 
     tuned = tmp_path / "tuned"
     shutil.copytree(folders["shipped"], tuned)
-    study = {"trials": 10, "pruned": 0, "finished": 10, "seeds": [5, 6], "steps_per_job": 400, "task": "t"}
+    study = {"trials": 10, "pruned": 0, "finished": 10, "seeds": [5, 6], "steps_per_job": 400}
+    study |= {"suite": "reference", "task": "mountain-car n1 k10"}
     for path in (tuned / "results" / "_jobs").glob("*.parquet"):
         record = pd.read_parquet(path)
         record["spec"] = [json.dumps(json.loads(spec) | {"tuned": study}) for spec in record["spec"]]

@@ -22,6 +22,8 @@ from benchmark import provenance
 from benchmark.plugin.protocol import Algorithm, Capability
 
 ENTRY_POINT_GROUP = "bench.algorithms"
+REFERENCES = ("random", "expert", "rl")
+"""The reference algorithms (algorithms/references.py): the levels scores are read against, not methods."""
 A = TypeVar("A", bound=type[Algorithm])
 
 _registered: dict[str, type[Algorithm]] = {}

@@ -11,6 +11,8 @@ import hashlib
 import re
 from dataclasses import dataclass
 
+from benchmark.plugin.registry import REFERENCES as REFERENCE_NAMES
+
 # Okabe-Ito, without its black (the references') and its yellow (too pale on white for a line).
 VERMILLION, BLUE, ORANGE, SKY_BLUE, GREEN, PURPLE = "#D55E00", "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#CC79A7"
 PALETTE = (VERMILLION, BLUE, ORANGE, SKY_BLUE, GREEN, PURPLE)
@@ -44,7 +46,7 @@ BUILTIN = {
     "bc": Style(GREEN, "-.", "v"),  # privileged: expert actions
     "gail": Style(SKY_BLUE, "-.", "P"),  # privileged: expert actions
 }
-# References: the levels every score is read against.
+# References (REFERENCE_NAMES): the levels every score is read against.
 REFERENCES = {
     "expert": Style("#000000", "--", ""),
     "rl": Style("#555555", "-.", ""),
@@ -60,7 +62,7 @@ def base_name(label: str) -> str:
 
 
 def is_reference(label: str) -> bool:
-    return base_name(label) in REFERENCES
+    return base_name(label) in REFERENCE_NAMES
 
 
 def _digest(text: str) -> int:

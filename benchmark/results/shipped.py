@@ -17,6 +17,7 @@ from typing import Any
 
 import pandas as pd
 
+from benchmark.plugin.registry import REFERENCES
 from benchmark.results.store import Store
 
 PROTOCOL = ("budget", "horizon", "episode_end", "evaluation", "dataset_sha256", "harness")
@@ -134,31 +135,32 @@ def unequal_learners(mine: pd.DataFrame, theirs: pd.DataFrame, task: str) -> lis
     return lines
 
 
-def _tuning_budgets(records: pd.DataFrame) -> dict[str, str | None]:
-    """Each algorithm's `bench tune` budget (of its first done job's study), or None where it was not tuned."""
-    budgets: dict[str, str | None] = {}
+def _tuning_budgets(records: pd.DataFrame) -> dict[str, tuple[str, str | None]]:
+    """Each algorithm label's registered name and `bench tune` budget (of its first done job's study), the budget
+    None where it was not tuned."""
+    budgets: dict[str, tuple[str, str | None]] = {}
     for record in records.to_dict("records") if not records.empty else []:
-        study = json.loads(record["spec"]).get("tuned") if record["status"] == "done" else None
+        spec = json.loads(record["spec"])
+        study = spec.get("tuned")
         if record["status"] == "done" and record["algorithm"] not in budgets:
-            seeds = len(study["seeds"]) if study else 0
-            budgets[record["algorithm"]] = (
-                f"{study['trials']} trials of up to {seeds} seed{'s' * (seeds != 1)} x {study['steps_per_job']:,} steps"
-                if study
-                else None
-            )
+            budget = None
+            if study:
+                seeds = len(study["seeds"])
+                budget = f"{study['trials']} trials of up to {seeds} seed{'s' * (seeds != 1)}"
+                budget += f" x {study['steps_per_job']:,} steps"
+            budgets[record["algorithm"]] = (spec["algorithm"], budget)
     return budgets
 
 
 def unequal_tuning(mine: pd.DataFrame, theirs: pd.DataFrame, task: str) -> list[str]:
-    """One line per method of the user's on `task` not tuned on the budget the tuned references beside it were
-    (`bench tune`): a tuned baseline against an untuned method measures the tuning too."""
-    from benchmark.reporting.style import is_reference
-
-    budgets = {b for b in _tuning_budgets(theirs).values() if b}
+    """One line per method of the user's on `task` (the references, never tuned, left out) not tuned on the budget
+    the tuned references beside it were (`bench tune`): a tuned baseline against an untuned method measures the
+    tuning too."""
+    budgets = {budget for _, budget in _tuning_budgets(theirs).values() if budget}
     theirs_text = " or ".join(sorted(budgets))
     return [
         f"{task}: {algorithm} is {f'tuned on {budget}' if budget else 'not tuned'}; the references beside it were "
         f"tuned on {theirs_text} (bench tune)"
-        for algorithm, budget in sorted(_tuning_budgets(mine).items())
-        if budgets and budget not in budgets and not is_reference(algorithm)
+        for algorithm, (registered, budget) in sorted(_tuning_budgets(mine).items())
+        if budgets and budget not in budgets and registered not in REFERENCES
     ]
