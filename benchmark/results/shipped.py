@@ -18,6 +18,7 @@ from typing import Any
 import pandas as pd
 
 from benchmark.plugin.registry import REFERENCES
+from benchmark.provenance import harness_fingerprint
 from benchmark.results.store import Store
 
 PROTOCOL = ("budget", "horizon", "episode_end", "evaluation", "dataset_sha256", "harness")
@@ -34,8 +35,6 @@ def task_protocols(store: Store) -> dict[str, dict[str, Any]]:
     code counts as this checkout's (current, or recorded as equivalent: `bench reproduce` found its rows
     bit-identical under this harness) counts as made by this checkout's harness, and such jobs speak for their task
     before stale ones do."""
-    from benchmark.provenance import harness_fingerprint
-
     records = store.records()
     planned = store.planned()
     status, harness = store.code_status(), harness_fingerprint()
