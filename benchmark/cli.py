@@ -26,9 +26,11 @@ from benchmark.execution.tuning import TuningError
 from benchmark.plugin import registry
 from benchmark.reporting.contents import ReportError
 from benchmark.reporting.statistics import final_scores
+from benchmark.reporting.summary import plural
 from benchmark.results.store import ResultsUnusable
 from benchmark.suites import cost, spec
 
+DATASETS_HELP = "datasets folder (default: $BENCH_DATASETS, else the datasets/ of this checkout)"
 console = Console(soft_wrap=True)  # long paths and keys stay on one line, so they can be copied and grepped
 USER_ERRORS = (
     spec.SuiteError,
@@ -153,7 +155,7 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("--budget", type=at_least(1), default=2000, help="env steps of each run (default 2000)")
     check.add_argument("--params", default="{}", help="the algorithm's parameters, as a YAML mapping")
     check.add_argument("--horizon", type=at_least(1), help="for a gymnasium id that is not a built-in domain")
-    check.add_argument("--datasets", type=Path, help="datasets folder (default: $BENCH_DATASETS or datasets/)")
+    check.add_argument("--datasets", type=Path, help=DATASETS_HELP)
 
     listing = sub.add_parser(
         "list",
@@ -222,7 +224,7 @@ def _parser() -> argparse.ArgumentParser:
         "  bench datasets build acrobot --policy-file acrobot.zip --into authors\n"
         "  bench datasets export mountain-car --out minari/",
     )
-    data.add_argument("--root", type=Path, help="datasets folder (default: $BENCH_DATASETS or datasets/)")
+    data.add_argument("--root", type=Path, help=DATASETS_HELP)
     data_sub = data.add_subparsers(dest="action", required=True)
     build = data_sub.add_parser("build", help="make the expert, record trajectories and references")
     build.add_argument("domain")
@@ -485,11 +487,13 @@ def cmd_validate(args: argparse.Namespace) -> int:
     print_warnings(suite)
     if args.show:
         show_jobs(suite)
-    tasks = len({job.task for job in suite.jobs})
-    variants = sorted({job.spec["algorithm"] for job in suite.jobs})
+    tasks, written = len({job.task for job in suite.jobs}), len(suite.spec.tasks)
+    variants, entries = len({job.spec["algorithm"] for job in suite.jobs}), len(suite.spec.algorithms)
+    tasks_text = plural(tasks, "task") + (f" ({written} written)" if written != tasks else "")
+    entries_text = plural(entries, "entry", "entries") if entries != variants else "entries"
     console.print(
-        f"{suite.source}: valid; {tasks} tasks ({len(suite.spec.tasks)} written), {len(variants)} algorithms "
-        f"({len(suite.spec.algorithms)} entries: {', '.join(suite.spec.algorithms)}), {len(suite.jobs)} jobs"
+        f"{suite.source}: valid; {tasks_text}, {plural(variants, 'algorithm')} ({entries_text}: "
+        f"{', '.join(suite.spec.algorithms)}), {plural(len(suite.jobs), 'job')}"
     )
     console.print(cost.summary(suite.jobs))
     return 0

@@ -67,7 +67,13 @@ def test_validate_reports_the_grid_size(tmp_path: Path, capsys: pytest.CaptureFi
     (tmp_path / "grid.yaml").write_text(GRID)
     assert main(["validate", str(tmp_path / "grid.yaml")]) == 0
     out = capsys.readouterr().out
-    assert "4 tasks (1 written), 4 algorithms (2 entries: cbirl, gaifo)" in out
+    assert "4 tasks (1 written), 4 algorithms (2 entries: cbirl, gaifo), 24 jobs" in out
+    (tmp_path / "one.yaml").write_text(
+        "name: one\nseeds: 1\nevaluation: {every: 100, episodes: 2}\n"
+        "tasks: [{domain: mountain-car, budget: 200}]\nalgorithms: {cbirl: {}}\n"
+    )
+    assert main(["validate", str(tmp_path / "one.yaml")]) == 0
+    assert "valid; 1 task, 1 algorithm (entries: cbirl), 1 job\n" in capsys.readouterr().out
 
 
 def test_a_large_grid_is_not_run_without_a_yes(tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys) -> None:  # type: ignore[no-untyped-def]

@@ -27,6 +27,7 @@ from benchmark.provenance import git_state
 from benchmark.reporting import claims, figures, paper, statistics, summary
 from benchmark.reporting.contents import Report, ReportError
 from benchmark.reporting.style import is_reference, style
+from benchmark.reporting.summary import plural
 from benchmark.results import shipped
 from benchmark.results.store import Store
 from benchmark.suites.spec import spec_params
@@ -276,10 +277,6 @@ def seed_counts(final: pd.DataFrame) -> str:
     for name in sorted(labels, key=lambda name: (-per_algorithm.at[name, "max"], name)):
         groups.setdefault(labels[name], []).append(name)
     return "; ".join(f"{count} for {', '.join(names)}" for count, names in groups.items())
-
-
-def plural(count: int, noun: str) -> str:
-    return f"{count} {noun}" + ("" if count == 1 else "s")
 
 
 def seed_ranges(seeds: list[int]) -> str:

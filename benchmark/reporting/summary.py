@@ -18,8 +18,9 @@ RANDOM_LEVEL = 0.1  # a final IQM below this on every task: "stays at the random
 CBIRL = "cbirl"
 
 
-def plural(count: int, noun: str) -> str:
-    return f"{count} {noun}{'' if count == 1 else 's'}"
+def plural(count: int, noun: str, nouns: str | None = None) -> str:
+    """ "1 job", "2 jobs"; `nouns` for an irregular plural ("entries")."""
+    return f"{count} {noun if count == 1 else nouns or noun + 's'}"
 
 
 def observation_only(final: pd.DataFrame) -> pd.DataFrame:
