@@ -498,7 +498,7 @@ def scored(task: str, algorithm: str, iqm: float, seeds: int = 5) -> dict[str, o
 def test_the_summary_judges_cbirl_against_the_best_other_method_by_intervals() -> None:
     from types import SimpleNamespace
 
-    from benchmark.reporting.summary import cbirl_against_best_other
+    from benchmark.reporting.summary import against_best_other
 
     final = pd.DataFrame(
         [
@@ -510,9 +510,15 @@ def test_the_summary_judges_cbirl_against_the_best_other_method_by_intervals() -
             scored("e", "gaifo", 0.4), scored("e", "expert", 1.0),  # no cbirl
         ]
     )  # fmt: skip
-    assert cbirl_against_best_other(SimpleNamespace(final=final)) == (
+    assert against_best_other(SimpleNamespace(final=final, versus=pd.DataFrame())) == (
         "cbirl against the best other observation-only method of each task: ahead on 1, behind on 1, their 95% CIs "
         "overlapping on 1 of 3 tasks; not judged on 1 (under 5 seeds a side)."
+    )
+    # Beside references (`--with`), the summary judges the user's own methods instead: here cbirl is the best other.
+    mine = pd.concat([final, pd.DataFrame([scored("a", "mine", 0.2), scored("c", "mine", 0.75)])])
+    assert against_best_other(SimpleNamespace(final=mine, versus=pd.DataFrame({"yours": ["mine", "random"]}))) == (
+        "mine against the best other observation-only method of each task: ahead on 0, behind on 1, their 95% CIs "
+        "overlapping on 1 of 2 tasks."
     )
 
 

@@ -1,6 +1,7 @@
-"""The few lines a report opens with, generated from its tables: what ran, who is best, how CB-IRL stands, how
-ours compares with the paper, who stays at random and how often runs reach the expert. Every number in them is one
-of the report's own (final IQMs and their 95% CIs, the paper statistic, runs at the expert)."""
+"""The few lines a report opens with, generated from its tables: what ran, who is best, how CB-IRL stands (or the
+user's own methods, where references were placed beside them), how ours compares with the paper, who stays at random
+and how often runs reach the expert. Every number in them is one of the report's own (final IQMs and their 95% CIs,
+the paper statistic, runs at the expert)."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ CBIRL = "cbirl"
 
 
 def plural(count: int, noun: str, nouns: str | None = None) -> str:
-    """ "1 job", "2 jobs"; `nouns` for an irregular plural ("entries")."""
+    """The count and its noun: "1 job", "2 jobs"; `nouns` for an irregular plural ("entries")."""
     return f"{count} {noun if count == 1 else nouns or noun + 's'}"
 
 
@@ -83,14 +84,25 @@ def best(report: Report) -> str | None:
     return line + "."
 
 
-def cbirl_against_best_other(report: Report) -> str | None:
-    """CB-IRL against the best other observation-only method of each task (ranked as `best` ranks), by their IQMs'
-    95% CIs."""
+def subjects(report: Report) -> list[str]:
+    """The methods the summary judges against the others: the user's own observation-only methods where reference
+    rows were placed beside them (`bench report --with`), CB-IRL otherwise."""
+    return sorted(set(report.versus["yours"]) if len(report.versus) else []) or [CBIRL]
+
+
+def against_best_other(report: Report) -> str | None:
+    """Each subject against the best other observation-only method of each task (ranked as `best` ranks), by their
+    IQMs' 95% CIs."""
     rows = observation_only(report.final).dropna(subset=["iqm"])
+    found = [_against_best_other(rows, subject) for subject in subjects(report)]
+    return " ".join(line for line in found if line) or None
+
+
+def _against_best_other(rows: pd.DataFrame, subject: str) -> str | None:
     ahead, behind, within, unjudged = 0, 0, 0, 0
     for _, task_rows in rows.groupby("task"):
-        ours = task_rows[task_rows["algorithm"] == CBIRL]
-        others = rankable(task_rows[task_rows["algorithm"] != CBIRL])
+        ours = task_rows[task_rows["algorithm"] == subject]
+        others = rankable(task_rows[task_rows["algorithm"] != subject])
         if ours.empty or others.empty:
             continue
         a, b = ours.iloc[0], others.loc[others["iqm"].idxmax()]
@@ -107,12 +119,12 @@ def cbirl_against_best_other(report: Report) -> str | None:
         return None
     if judged == 0:
         return (
-            f"cbirl against the best other observation-only method: not judged on any of {plural(unjudged, 'task')}"
-            f" (under {statistics.MIN_RUNS_INTERVAL} seeds a side)."
+            f"{subject} against the best other observation-only method: not judged on any of "
+            f"{plural(unjudged, 'task')} (under {statistics.MIN_RUNS_INTERVAL} seeds a side)."
         )
     line = (
-        f"cbirl against the best other observation-only method of each task: ahead on {ahead}, behind on {behind}, "
-        f"their 95% CIs overlapping on {within} of {plural(judged, 'task')}"
+        f"{subject} against the best other observation-only method of each task: ahead on {ahead}, behind on "
+        f"{behind}, their 95% CIs overlapping on {within} of {plural(judged, 'task')}"
     )
     if unjudged:
         line += f"; not judged on {unjudged} (under {statistics.MIN_RUNS_INTERVAL} seeds a side)"
@@ -157,5 +169,5 @@ def at_expert(report: Report) -> str | None:
 
 def lines(report: Report) -> list[str]:
     """At most MOST_LINES lines, in this order, each where the report has what it needs."""
-    found = [line(report) for line in (scope, best, cbirl_against_best_other, against_paper, at_random, at_expert)]
+    found = [line(report) for line in (scope, best, against_best_other, against_paper, at_random, at_expert)]
     return [line for line in found if line][:MOST_LINES]
