@@ -165,3 +165,8 @@ def test_the_cost_estimate_adds_each_measured_job_and_counts_the_others_apart(tm
         f"{tmp_path.name}/paper/cost.json, {tmp_path.name}/other/cost.json); 9 of them imitate up to 50x the"
         " demonstration states measured, which costs more for methods whose reward scans them"
     )
+    # gaifo unmeasured, `rl` measured at 0.1 steps/s: its cost on the same budgets is the floor of gaifo's 4 jobs
+    (tmp_path / "other" / "cost.json").write_text(json.dumps({"rows": [row("rl", 0.1)]}))
+    floor = 4 * (200 / 0.1 + 2) / 3600  # 2.2
+    line = cost.summary(jobs, tmp_path)
+    assert f", 4 not measured (at least {floor:.1f} CPU-hours for 4 of them: `rl`'s cost on their budgets" in line

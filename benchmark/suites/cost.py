@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import re
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -70,15 +71,29 @@ def demonstration_growth(jobs: list[Job], table: Table) -> list[float]:
     return growth
 
 
+def learner_floor(jobs: list[Job], table: Table) -> tuple[float, int]:
+    """(CPU-hours, jobs) of the unmeasured jobs (a plugin's) whose domain `rl` was measured on, each costed as `rl`
+    on its budget: a floor for a method that learns with `rl`'s learner and adds its own reward or model to it."""
+    unmeasured = [job for job in jobs if _measured(job.spec, table) is None]
+    as_rl = [replace(job, spec={**job.spec, "algorithm": "rl", "plugin": "rl"}) for job in unmeasured]
+    hours, floored, _ = estimate(as_rl, table)
+    return hours, floored
+
+
 def summary(jobs: list[Job], reports: Path = REPORTS) -> str:
-    """One line: the estimated CPU time of `jobs`, and how many of them no table measured."""
+    """One line: the estimated CPU time of `jobs`, and how many of them no table measured (with `rl`'s floor)."""
     table, paths = tables(reports)
     hours, known, total = estimate(jobs, table)
+    floor, floored = learner_floor(jobs, table)
+    at_least = (
+        f" (at least {floor:.1f} CPU-hours for {floored} of them: `rl`'s cost on their budgets, a floor if they"
+        " learn with its learner)"
+        if floored
+        else ""
+    )
     if not known:
-        return (
-            f"no cost estimate: none of the {total} jobs' algorithms was measured on its domain (reports/*/cost.json)"
-        )
-    unknown = f", {total - known} not measured" if known < total else ""
+        return f"no cost estimate: none of the {total} jobs' algorithms was measured on its domain{at_least}"
+    unknown = f", {total - known} not measured{at_least}" if known < total else ""
     read = ", ".join(str(path.relative_to(reports.parent)) for path in paths)
     growth = demonstration_growth(jobs, table)
     larger = (
