@@ -13,7 +13,7 @@ import torch
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 from algorithms.cbirl.algorithm import CaseBaseRewardEnv
-from algorithms.cbirl.equality_net import EqualityNet, sample_pairs, train_epochs
+from algorithms.cbirl.equality_net import EqualityNet, PairCounts, sample_pairs, train_epochs
 from algorithms.cbirl.reward import CaseBaseReward
 from benchmark.execution.harness import run_job
 from benchmark.suites.spec import load_suite
@@ -220,6 +220,25 @@ def test_pairs_have_the_authors_counts_and_windows() -> None:
     gaps = np.abs(s1[expert, 0] - s2[expert, 0])
     assert np.all(gaps[target[expert] == 1] < 2) and np.all(gaps[target[expert] == 0] >= 2)
     assert len(sample_pairs(rng, None, cases, 4, 2, 7)[2]) == 300  # before two agent episodes: expert pairs only
+
+
+@pytest.mark.parametrize("window_fits", [False, True])
+def test_positive_pairs_reach_a_trajectorys_final_state_unless_the_window_must_fit(window_fits: bool) -> None:
+    """Ours draws positives anywhere, the final state (the goal, the last case) included; the authors' experiments
+    code only from starts where a whole window fits: an agent pair then ends by state L - 2, an expert one by case
+    N - 2 (ReplayBuffer.get_train_data: o1 = choice(len - frame_size), o2 = o1 + choice(frame_size))."""
+    rng = np.random.default_rng(0)
+    agent = np.arange(3 * 50, dtype=np.float32).reshape(3, 50, 1)  # state value = 50 * trajectory + step
+    cases = [np.arange(12, dtype=np.float32)[:, None] + 1000]
+    counts = PairCounts(*[3000] * 4)  # enough draws that the ends are reached where they can be
+    s1, s2, target = sample_pairs(rng, agent, cases, 4, 2, 0, counts, window_fits=window_fits)
+    positive = target == 1
+    agent_steps = np.concatenate([s1[positive & (s1[:, 0] < 1000)], s2[positive & (s2[:, 0] < 1000)]]) % 50
+    cases_in = np.concatenate([s1[positive & (s1[:, 0] >= 1000)], s2[positive & (s2[:, 0] >= 1000)]]) - 1000
+    assert (agent_steps.max(), cases_in.max()) == ((48, 10) if window_fits else (49, 11))
+    assert (agent_steps.min(), cases_in.min()) == (0, 0)
+    gaps = np.abs(s1 - s2)[positive]
+    assert gaps.max() == 3 and np.all(gaps[s1[positive, 0] >= 1000] < 2)  # the windows themselves unchanged
 
 
 CHAIN_SUITE = """\

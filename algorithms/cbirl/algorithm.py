@@ -80,6 +80,11 @@ class CBIRLParams(LearnerParams):
     """E's weights, its training and the reward's pass in float32 (ours: half the arithmetic) or float64 (the
     authors' code, which ran E in double precision). Added after the reference results: at its default it is left
     out of a job's spec, so that their job ids stay as they were."""
+    positive_pairs: Literal["anywhere", "window-fits"] = Field("anywhere", json_schema_extra={"omit_at_default": True})
+    """Where E's positive pairs start: anywhere in a trajectory, the window cut at its end, so that its final state
+    (the goal, the last case) is in pairs like any other (ours); or `window-fits`, as the authors' experiments code
+    draws them, only where a whole window fits before the end, so the final state is never in a positive pair. Added
+    after the reference results: at its default it is left out of a job's spec."""
     eval_episode_every: int = Field(0, ge=0, json_schema_extra={"omit_at_default": True})
     """Every this many of the learner's steps, one deterministic episode of the policy (in a new env of the task,
     its steps counted against the budget) also enters E's buffer and trains E, as the episode of the authors'
@@ -228,7 +233,8 @@ class CBIRL(LearnerAlgorithm):
         p = self.params
         agent = np.stack(self.buffer) if len(self.buffer) >= 2 else None
         counts = PairCounts(*[p.pairs_per_kind] * 4)
-        pairs = sample_pairs(self.rng, agent, self.cases, p.window_frame, self.expert_window, p.nu, counts)
+        fits = p.positive_pairs == "window-fits"
+        pairs = sample_pairs(self.rng, agent, self.cases, p.window_frame, self.expert_window, p.nu, counts, fits)
         loss = train_epochs(self.net, self.optimizer, pairs, epochs, p.batch_size, p.loss, self.generator)
         self.context.log("equality_net/loss", loss)
         self.case_reward.refresh(self.net)

@@ -10,7 +10,10 @@ CB-IRL/ of github.com/JonasNuesslein/CB-IRL):
 - expert positives and negatives within each case-base trajectory, at the window scaled by the subsampling rate:
   closer than `expert_window` states is positive, at least `expert_window` apart is negative.
 
-Agent pairs are drawn only once the buffer holds two trajectories, as in the authors' code.
+Agent pairs are drawn only once the buffer holds two trajectories, as in the authors' code. Positive pairs start
+anywhere: a trajectory's last states, its final one (the goal, the last case) included, are in pairs like any other
+(ours); `window_fits` draws them as the authors' experiments code does, from the starts where a whole window fits
+before the trajectory's end (an agent pair ends by state L - 2, an expert pair by case N - 2).
 """
 
 from __future__ import annotations
@@ -60,6 +63,7 @@ def sample_pairs(
     expert_window: int,
     nu: int,
     counts: PairCounts = PairCounts(),
+    window_fits: bool = False,
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """One training set for E, freshly drawn.
 
@@ -72,6 +76,8 @@ def sample_pairs(
         expert_window: case-base states fewer than this many states apart are positives, farther ones negatives.
         nu: agent-vs-expert negative pairs.
         counts: pairs of each of the four other kinds.
+        window_fits: positive pairs start only where a whole window fits before the trajectory's end (the authors'
+            experiments code), not anywhere with the window cut at the end (ours). The same draws either way.
 
     Returns:
         (s1, s2, target): pairs x obs_dim, pairs x obs_dim, pairs (1 similar, 0 not)."""
@@ -88,7 +94,8 @@ def sample_pairs(
         n = counts.agent_positives // 2
         t = rng.integers(trajectories, size=n)
         offset = rng.integers(min(window_frame, length), size=n)
-        i = (rng.random(n) * (length - offset)).astype(np.int64)
+        starts = max(length - window_frame, 1) if window_fits else length - offset  # how many starts each may have
+        i = (rng.random(n) * starts).astype(np.int64)
         add(agent[t, i], agent[t, i + offset], 1.0)
         add(agent[t, i + offset], agent[t, i], 1.0)
         n = counts.agent_negatives
@@ -104,7 +111,8 @@ def sample_pairs(
     for target, count in ((1.0, counts.expert_positives), (0.0, counts.expert_negatives)):
         draws = 4 * count  # drawn in excess: negatives are kept only when far enough apart
         c = rng.integers(len(cases), size=draws)
-        i = (rng.random(draws) * lengths[c]).astype(np.int64)
+        fits = window_fits and target == 1.0
+        i = (rng.random(draws) * (np.maximum(lengths[c] - expert_window, 1) if fits else lengths[c])).astype(np.int64)
         if target == 1.0:
             j = np.minimum(i + rng.integers(expert_window, size=draws), lengths[c] - 1)
             keep = np.arange(count)
