@@ -277,6 +277,19 @@ def test_equality_precision_float64_trains_the_jobs_equality_net_in_double(
     assert first_loss["float32"] == pytest.approx(first_loss["float64"], rel=1e-4)
 
 
+def test_positive_pairs_reach_the_jobs_equality_net(tmp_path: Path, chain_datasets: Path) -> None:
+    """The switch reaches the job's pair draws: the same seed's E trains on other pairs from its pretraining on."""
+    losses = {}
+    for mode in ("anywhere", "window-fits"):
+        job = chain_job(tmp_path, chain_datasets)
+        spec = {**job.spec, "budget": 256, "params": {**job.spec["params"], "positive_pairs": mode}}
+        outcome = run_job(replace(job, spec=spec), chain_datasets)
+        assert outcome.status == "done", outcome.error
+        losses[mode] = [d["value"] for d in outcome.diagnostics if d["name"] == "equality_net/loss"]
+    assert len(losses["anywhere"]) == len(losses["window-fits"]) > 2
+    assert losses["anywhere"][0] != losses["window-fits"][0]
+
+
 def test_eval_episode_every_adds_a_deterministic_episode_to_e_after_every_two_agent_episodes(
     tmp_path: Path, chain_datasets: Path
 ) -> None:
