@@ -15,7 +15,8 @@ tasks:
      expert: authors, demonstrations: {trajectories: 1, subsample: 10, keep: authors}}
 algorithms:
   cbirl:
-    params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_scale: experiments, reset_progress: zero}
+    params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_scale: experiments, reset_progress: zero,
+             positive_pairs: window-fits}
     per_domain:
       mountain-car:
         tau: 0.01

@@ -24,7 +24,8 @@ algorithms:
     # reset_progress: zero is the authors' clean code's; their experiments code's is first-step (docs/paper.md,
     # Deviations). They differ only where alpha is 1: lunar-lander and half-cheetah-discrete use first-step, the
     # fast domains keep zero (the same rewards at alpha 0, and their jobs' ids)
-    params: {mu: -0.1, hidden_size: 256, reward_scale: experiments, reset_progress: zero}
+    params: {mu: -0.1, hidden_size: 256, reward_scale: experiments, reset_progress: zero,
+             positive_pairs: window-fits}
     per_domain:
       mountain-car:
         tau: 0.01

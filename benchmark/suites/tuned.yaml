@@ -11,8 +11,11 @@ tasks:  # cbirl-paper-fast's acrobot task, as it is there
 algorithms:
   cbirl:
     tuned: ../../reports/tuned/results/_tune
-    params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_scale: experiments, reset_progress: zero}
-    per_domain:  # cbirl-paper-fast's CB-IRL settings; the learner is its `rl` entry's, as there
+    # cbirl-paper-fast's CB-IRL settings, but E's positive pairs drawn anywhere, as the studies drew them (they ran
+    # before cbirl-paper-fast took the authors' window-fits)
+    params: {mu: -0.1, hidden_size: 256, buffer_trajectories: 100, reward_scale: experiments, reset_progress: zero,
+             positive_pairs: anywhere}
+    per_domain:  # the learner is cbirl-paper-fast's `rl` entry's, as there
       acrobot: {tau: 0.5, alpha: 0, window_frame: 10, nu: 5, equality_lr: 5.0e-4}
   nearest-progress:
     tuned: ../../reports/tuned/results/_tune
