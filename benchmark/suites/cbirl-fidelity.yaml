@@ -63,13 +63,19 @@ algorithms:
     params: {<<: *ours, reset_progress: zero}
     per_domain: *authors
     tasks: [0, 4]
-  cbirl-faithful:  # every setting of the experiments code: both reward settings on the faithful tasks
+  cbirl-window-fits:  # alone, on ours tasks: E's positive pairs only where a whole window fits, never the final state
     algorithm: cbirl
-    params: {<<: *ours, reward_scale: experiments, reset_progress: zero}
+    params: {<<: *ours, positive_pairs: window-fits}
+    per_domain: *authors
+    tasks: [0, 4]
+  cbirl-faithful:  # every setting of the experiments code: both reward settings and the pairs on the faithful tasks
+    algorithm: cbirl
+    params: {<<: *ours, reward_scale: experiments, reset_progress: zero, positive_pairs: window-fits}
     per_domain: *authors
     tasks: [3, 7]
   cbirl-faithful-float64:  # the faithful mode with E, its training and the reward in float64, as the authors ran E
     algorithm: cbirl
-    params: {<<: *ours, reward_scale: experiments, reset_progress: zero, equality_precision: float64}
+    params: {<<: *ours, reward_scale: experiments, reset_progress: zero, positive_pairs: window-fits,
+             equality_precision: float64}
     per_domain: *authors
     tasks: [3, 7]
