@@ -23,11 +23,9 @@ SLEEP = "tests.test_forkserver:wait_for_setup"
 
 
 def wait_for_setup(read_fd: int, write_fd: int) -> None:
-    """A child that waits for what never comes, and ends with its parent, as sandbox.child_main does."""
-    parent = os.getppid()
-    while os.getppid() == parent:
-        time.sleep(0.1)
-    os._exit(0)
+    """A child that waits for what never comes: only the fork server's rule can end it."""
+    while True:
+        time.sleep(1.0)
 
 
 def test_a_jobs_process_has_the_harness_environment_directory_cpus_and_streams(

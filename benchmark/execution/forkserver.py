@@ -15,13 +15,14 @@ streams are the harness's at the job's start).
 Written here rather than taken from multiprocessing's forkserver: that one listens on a socket file any process of
 the user can connect to and runs what it is sent in a fresh fork, so a plugin could start a process without the guard;
 this one serves the harness alone, over a socket pair whose other end no child keeps. It ends with its harness (its
-socket's end of file), and its children end with it (sandbox's orphan check).
+socket's end of file), and its children end with it (the kernel kills each as the server exits: parent-death signal).
 """
 
 from __future__ import annotations
 
 import atexit
 import contextlib
+import ctypes
 import importlib
 import json
 import os
@@ -197,6 +198,20 @@ def _close_own_server() -> None:
 # ------------------------------------------------------------------------------------------------ the server's side
 
 
+PR_SET_PDEATHSIG = 1  # from <linux/prctl.h>
+
+
+def _end_with(server: int) -> None:
+    """Have the kernel kill this fresh fork when the server exits, and exit now if it already has.
+
+    Watching getppid() from the child instead would race: a server gone before the child first reads its parent leaves
+    the child watching its new one. prctl is in no module of the standard library, hence ctypes."""
+    if ctypes.CDLL(None, use_errno=True).prctl(PR_SET_PDEATHSIG, signal.SIGKILL) != 0:
+        os._exit(1)
+    if os.getppid() != server:  # it exited before the signal was armed
+        os._exit(1)
+
+
 def _become_child(target: Callable[[int, int], None], request: dict[str, Any], fds: list[int]) -> None:
     """In the fresh fork: take the job's descriptors, environment, directory and CPUs, then run the job's child."""
     read_fd, write_fd, *streams = fds
@@ -224,8 +239,10 @@ def serve(connection: socket.socket, target: Callable[[int, int], None]) -> None
                     os._exit(0)  # the harness is gone; the children see it and end
                 number = MESSAGE.unpack_from(message)[2]
                 request = json.loads(message[MESSAGE.size :])
+                server = os.getpid()
                 pid = os.fork()
                 if pid == 0:
+                    _end_with(server)
                     connection.close()
                     for pidfd in children:
                         os.close(pidfd)

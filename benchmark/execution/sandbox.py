@@ -31,8 +31,6 @@ import random
 import struct
 import subprocess
 import sys
-import threading
-import time
 import traceback
 from collections.abc import Callable, Iterator
 from pathlib import Path
@@ -486,13 +484,6 @@ def _proxy_env_class(child: _Child) -> type:
     return HarnessEnv
 
 
-def _exit_when_orphaned(parent: int) -> None:
-    """A child whose harness died (kill -9, a worker stopped mid-job) ends too, even in a long step of its own."""
-    while os.getppid() == parent:
-        time.sleep(1.0)
-    os._exit(1)
-
-
 def inspection(cls: type, algorithm: Any, steps: int) -> dict[str, Any]:
     """`bench check`'s probes of the trained algorithm: its state, its actions on every demonstration state, the same
     from a fresh instance given that state, and what it was given."""
@@ -545,7 +536,6 @@ def child_main(read_fd: int, write_fd: int) -> None:
     (None, or state, random and steps of a checkpoint) and inspect (whether `bench check` will ask)."""
     channel = Channel(read_fd, write_fd)
     child = _Child(channel)
-    threading.Thread(target=_exit_when_orphaned, args=(os.getppid(),), daemon=True).start()
     try:
         _op, payload = channel.recv()
         setup = pickle.loads(payload)  # from the harness (spaces, demonstrations): trusted here
