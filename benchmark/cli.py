@@ -456,11 +456,12 @@ def cmd_compare(args: argparse.Namespace) -> int:
     title = f"{args.candidate} against {args.baseline}, runs paired by seed"
     shown = compact_table(title, columns, right=columns[2:5])
     for r in table.to_dict("records"):
-        measured = r["verdict"] not in ("missing", "not comparable")
+        measured = r["verdict"] not in ("missing", "not comparable", "cannot tell")
+        ran = measured or r["verdict"] == "cannot tell"
         cells = (
             r["task"],
             r["algorithm"],
-            f"{r['baseline']:.2f} -> {r['candidate']:.2f}" if measured else f"{r['baseline']:.2f} -> -",
+            f"{r['baseline']:.2f} -> {r['candidate']:.2f}" if ran else f"{r['baseline']:.2f} -> -",
             f"{r['change']:+.2f} [{r['change lo']:+.2f}, {r['change hi']:+.2f}]" if measured else "-",
             f"{r['P(candidate > baseline)']:.2f}" if measured else "-",
         )
@@ -469,7 +470,7 @@ def cmd_compare(args: argparse.Namespace) -> int:
     console.print(shown)
     bad = int((table["verdict"] != "ok").sum())
     verdict = (
-        f"[red]{bad} of {len(table)} worse than the baseline, missing or not comparable[/]"
+        f"[red]{bad} of {len(table)} worse than the baseline, missing, not comparable or too few seeds to tell[/]"
         if bad
         else "[green]no regression[/]"
     )

@@ -271,7 +271,8 @@ def test_compare_pairs_only_runs_of_the_same_protocol_and_seeds(rendered: Path) 
 def test_compare_tuned_pairs_other_configurations_of_the_methods_the_candidate_ran(rendered: Path) -> None:
     from benchmark.reporting.compare import compare
 
-    one = pd.read_parquet(rendered / "rows.parquet")
+    two = pd.read_parquet(rendered / "rows.parquet")  # seeds 0 and 1
+    one = pd.concat([two.assign(seed=two["seed"] + 2 * k) for k in range(3)], ignore_index=True)  # seeds 0-5
     rows = pd.concat([one, one.assign(task="another task")], ignore_index=True)  # the baseline has two tasks
     tuned = one[one["algorithm"] == "expert"].assign(params_hash="tuned")  # the candidate: one method on one
     tuned["scaled_return"] += 0.25
@@ -280,6 +281,10 @@ def test_compare_tuned_pairs_other_configurations_of_the_methods_the_candidate_r
     assert list(table["task"]) == list(one["task"].unique())  # and on the task it ran alone
     assert table.loc["expert", "change"] == pytest.approx(0.25)
     assert compare(one, tuned, reps=200).set_index("algorithm").loc["expert", "verdict"] == "not comparable"
+    # a finding needs the report's 5 runs a side for an interval; the regression gate pairs whatever both sides ran
+    few = compare(rows, tuned[tuned["seed"] < 4], reps=200, tuned=True).set_index("algorithm").loc["expert"]
+    assert few["verdict"] == "cannot tell" and few["reason"] == "4 paired seeds; an interval needs 5"
+    assert np.isnan(few["change lo"]) and few["candidate"] == pytest.approx(few["baseline"] + 0.25)
 
 
 def test_the_papers_number_stands_beside_ours_only_under_the_papers_protocol_at_the_same_step() -> None:

@@ -53,11 +53,13 @@ def compare(
         reps: bootstrap repetitions.
         seed: bootstrap seed.
         tuned: the candidate runs other configurations of the baseline's methods (a tuned suite against its
-            defaults): runs are paired whatever their parameters, over the tasks and methods the candidate ran.
+            defaults): runs are paired whatever their parameters, over the tasks and methods the candidate ran. A
+            finding, not a gate: under statistics.MIN_RUNS_INTERVAL paired seeds it prints no interval ("cannot
+            tell"), as reports do.
 
     Returns:
         One row per (task, algorithm): baseline and candidate IQM, the change with its CI, P(candidate > baseline)
-        and a verdict: "regression", "missing", "not comparable" (with its reason) or "ok"."""
+        and a verdict: "regression", "missing", "not comparable" or "cannot tell" (with its reason) or "ok"."""
     from arch.bootstrap import IIDBootstrap
     from rliable import metrics
 
@@ -90,6 +92,10 @@ def compare(
             records.append(record | {"verdict": "not comparable", "reason": " and ".join(mismatch) + " differ"})
             continue
         y, x = group.loc[common, "score"].to_numpy(), after.loc[common, "score"].to_numpy()
+        if tuned and len(common) < statistics.MIN_RUNS_INTERVAL:
+            reason = f"{len(common)} paired seeds; an interval needs {statistics.MIN_RUNS_INTERVAL}"
+            records.append(record | {"candidate": statistics.iqm(x), "verdict": "cannot tell", "reason": reason})
+            continue
 
         def change(x: np.ndarray, y: np.ndarray) -> np.ndarray:
             return np.array([statistics.iqm(x) - statistics.iqm(y)])
