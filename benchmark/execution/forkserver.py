@@ -236,7 +236,7 @@ def serve(connection: socket.socket, target: Callable[[int, int], None]) -> None
             if source is connection:
                 message, fds, _, _ = socket.recv_fds(connection, REQUEST_SIZE, 5)
                 if not message:
-                    os._exit(0)  # the harness is gone; the children see it and end
+                    os._exit(0)  # the harness is gone; the kernel ends the children with this process
                 number = MESSAGE.unpack_from(message)[2]
                 request = json.loads(message[MESSAGE.size :])
                 server = os.getpid()
